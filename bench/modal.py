@@ -84,16 +84,27 @@ def run(n_variants: int = 64) -> list[dict]:
                      std=r_ex.stats[0]["std"], speedup_vs_fe=w_fe / w_ex,
                      same_forces=bool(np.array_equal(r_ex.force, r_mo.force))))
     jobs = [batch.Job((p,), ContactParams(), RUN) for p in variants(n_variants)]
+    ones = []
     t = time.perf_counter()
     for j in jobs:
-        modal.run_prepared(prep, list(j.pantographs), j.contact, j.run)
+        ones.append(modal.run_prepared(prep, list(j.pantographs), j.contact, j.run))
     w_one = time.perf_counter() - t
     t = time.perf_counter()
-    batch.run_batch(prep, jobs)
+    serial = batch.run_batch(prep, jobs, workers=1)
+    w_serial = time.perf_counter() - t
+    t = time.perf_counter()
+    threaded = batch.run_batch(prep, jobs)
     w_batch = time.perf_counter() - t
+    same = all(np.array_equal(a.force, b.force) and np.array_equal(a.force, c.force)
+               for a, b, c in zip(ones, serial, threaded))
     rows.append(_row(f"modal one at a time ({n_variants} variants)", w_one, r_mo.simulated_s, runs=n_variants))
-    rows.append(_row(f"modal batched ({n_variants} variants, {batch.default_workers()} threads)", w_batch,
-                     r_mo.simulated_s, runs=n_variants, throughput_vs_one_at_a_time=w_one / w_batch))
+    rows.append(_row(f"modal batched ({n_variants} variants, groups of {batch.GROUP_SIZE}, 1 thread)", w_serial,
+                     r_mo.simulated_s, runs=n_variants, throughput_vs_one_at_a_time=w_one / w_serial,
+                     same_forces=same))
+    rows.append(_row(f"modal batched ({n_variants} variants, groups of {batch.GROUP_SIZE}, "
+                     f"{batch.default_workers()} threads)", w_batch,
+                     r_mo.simulated_s, runs=n_variants, throughput_vs_one_at_a_time=w_one / w_batch,
+                     same_forces=same))
     return rows
 
 

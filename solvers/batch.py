@@ -2,9 +2,11 @@
 
 Everything that depends only on the catenary, the mode selection and the time step -- the
 modal basis, its residual flexibility and the Newmark step blocks (``modal.Prepared``) -- is
-built once and shared, read-only, by every run. The time-stepping kernel releases the GIL,
-so the runs go through a thread pool: threads share that memory (a process pool would copy
-the basis into every worker) and no run pays any set-up.
+built once and shared, read-only, by every run. Jobs at the same speed, contact law and run
+settings are stepped together, ``size`` at a time, in one thread (``modal.run_variants``:
+one blocked product screens the droppers of all of them, so each loaded row of the dropper
+block feeds several variants); those groups go through a thread pool (the kernel releases
+the GIL, and threads share the basis where processes would copy it).
 """
 from __future__ import annotations
 
@@ -14,6 +16,11 @@ from dataclasses import dataclass
 
 from . import fe, modal
 from .params import ContactParams, PantographParams, RunParams
+
+# variants stepped together: the screen's 4 x 4 register blocks are full from 4 on, and
+# beyond 4-8 the variants' modal states (~10 arrays of m doubles each) leave the L2 cache
+# (measured in ``bench.modal``: 1.45x per thread at 4, 1.41x at 8, 1.29x at 32)
+GROUP_SIZE = 4
 
 
 @dataclass(frozen=True)
@@ -27,16 +34,31 @@ def default_workers() -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
 
 
-def run_batch(prep: modal.Prepared, jobs: list[Job], workers: int | None = None) -> list[fe.Result]:
+def groups(jobs: list[Job], size: int = GROUP_SIZE) -> list[list[int]]:
+    """Indices of ``jobs`` in groups of at most ``size`` that share contact law and run settings."""
+    by_key: dict = {}
+    for i, j in enumerate(jobs):
+        by_key.setdefault((j.contact, j.run), []).append(i)
+    return [idx[k:k + size] for idx in by_key.values() for k in range(0, len(idx), size)]
+
+
+def run_batch(prep: modal.Prepared, jobs: list[Job], workers: int | None = None,
+              size: int = GROUP_SIZE) -> list[fe.Result]:
     """Results in the order of ``jobs``; each equals ``modal.run_prepared`` on its own."""
-    if any(j.run.time_step != jobs[0].run.time_step for j in jobs):
-        raise ValueError("one batch shares one time step (the Newmark blocks depend on it)")
-    workers = workers or default_workers()
+    parts = groups(jobs, max(1, size))
+    workers = min(workers or default_workers(), len(parts))
 
-    def one(job: Job) -> fe.Result:
-        return modal.run_prepared(prep, list(job.pantographs), job.contact, job.run)
+    def one(idx: list[int]) -> list[fe.Result]:
+        j0 = jobs[idx[0]]
+        return modal.run_variants(prep, [list(jobs[i].pantographs) for i in idx], j0.contact, j0.run)
 
-    if workers == 1 or len(jobs) == 1:
-        return [one(j) for j in jobs]
-    with ThreadPoolExecutor(max_workers=workers) as pool:
-        return list(pool.map(one, jobs))
+    if workers <= 1:
+        done = [one(p) for p in parts]
+    else:
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            done = list(pool.map(one, parts))
+    out: list[fe.Result | None] = [None] * len(jobs)
+    for idx, results in zip(parts, done):
+        for i, r in zip(idx, results):
+            out[i] = r
+    return out

@@ -84,11 +84,26 @@ def prepare(cat: CatenaryParams, modal: ModalParams, element_length: float, dt: 
 
 def run_prepared(prep: Prepared, pantos: list[PantographParams], contact: ContactParams, run: RunParams,
                  end_time: float | None = None) -> fe.Result:
+    return run_variants(prep, [pantos], contact, run, end_time)[0]
+
+
+def run_variants(prep: Prepared, variants: list[list[PantographParams]], contact: ContactParams, run: RunParams,
+                 end_time: float | None = None) -> list[fe.Result]:
+    """Several pantograph sets (each a list for the ``run.n_pantographs`` pantographs, or one
+    for all) on one prepared structure, at one speed, contact law and time step, stepped
+    together in one thread (``modal_kernel.integrate``); each result is the one its variant
+    gets alone. Every result's ``wall_s`` is its share of the batch's wall time."""
     t_start = time.perf_counter()
     s, b = prep.structure, prep.basis
     P = run.n_pantographs
-    Mp, Cp, Kinv, F_up, n_stage = pantograph.newmark_arrays(pantos, P, run.time_step, run.newmark_beta, run.newmark_gamma)
     dt = run.time_step
+    flat = [p for v in variants for p in (list(v) * P if len(v) == 1 else list(v))]
+    if len(flat) != P * len(variants):
+        raise ValueError(f"every variant needs 1 or {P} pantograph definitions")
+    Mp, Cp, Kinv, F_up, n_stage = pantograph.newmark_arrays(flat, len(flat), dt, run.newmark_beta, run.newmark_gamma)
+    B, S = len(variants), Mp.shape[1]
+    Mp, Cp, Kinv = (a.reshape(B, P, S, S) for a in (Mp, Cp, Kinv))
+    F_up, n_stage = F_up.reshape(B, P), n_stage.reshape(B, P)
     T = end_time if end_time is not None else fe.end_time(s, run)   # duck-typed: length, span_length
     nsteps = int(round(T / dt))
     x_start = -run.spacing * np.arange(P, dtype=float)
@@ -100,12 +115,20 @@ def run_prepared(prep: Prepared, pantos: list[PantographParams], contact: Contac
         Mp, Cp, Kinv, F_up, x_start, n_stage,
         law, contact.stiffness, contact.exponent, contact.restitution, contact.min_impact_velocity,
         dt, nsteps, run.speed, run.newmark_beta, run.newmark_gamma, s.length)
-    return fe.result(force, height, stages, sup, x_start, run, s.cw_x, s.cw_w0, s.support_x, s.span_length,
-                     t_start, {"modes": b.n_modes,
-                               "max_mode_hz": float(b.frequencies_hz[-1]) if b.n_modes else 0.0,
-                               "modal_analysis_s": b.analysis_s, "modes_from_cache": bool(b.from_cache),
-                               "steps": nsteps, "slack_steps": int(slack_steps),
-                               "max_active_set_iterations": int(iters), "exact_dropper_forces": int(n_exact)})
+    out = []
+    for v in range(B):
+        res = fe.result(force[v], height[v], stages[v], sup[v], x_start, run, s.cw_x, s.cw_w0, s.support_x,
+                        s.span_length, t_start,
+                        {"modes": b.n_modes, "max_mode_hz": float(b.frequencies_hz[-1]) if b.n_modes else 0.0,
+                         "modal_analysis_s": b.analysis_s, "modes_from_cache": bool(b.from_cache),
+                         "steps": nsteps, "slack_steps": int(slack_steps[v]),
+                         "max_active_set_iterations": int(iters[v]), "exact_dropper_forces": int(n_exact[v]),
+                         "batch_size": B})
+        out.append(res)
+    wall = (time.perf_counter() - t_start) / B
+    for res in out:
+        res.wall_s = wall
+    return out
 
 
 def simulate(cat: CatenaryParams, pantos: list[PantographParams], contact: ContactParams, run: RunParams,

@@ -146,22 +146,19 @@ def _g(kr, ir, kc, ic, gcc, gx, gdc, gdcf, Gf_dd):
 
 
 @nb.njit(cache=True, fastmath=FAST)
-def _shape(phi_cw, nrow_i, nw_i, pr, ik, psi_i):
-    """psi = sum_a N_a phi_cw[row_a] (rows -1: fixed DOF) in one pass, returning
-    (psi . q*, psi . Dh^-1 psi)."""
+def _shape(phi_cw, nrow_i, nw_i, ik, psi_i):
+    """psi = sum_a N_a phi_cw[row_a] (rows -1: fixed DOF) in one pass, returning psi . Dh^-1 psi."""
     r0, r1, r2, r3 = max(nrow_i[0], 0), max(nrow_i[1], 0), max(nrow_i[2], 0), max(nrow_i[3], 0)
     w0 = nw_i[0] if nrow_i[0] >= 0 else 0.0
     w1 = nw_i[1] if nrow_i[1] >= 0 else 0.0
     w2 = nw_i[2] if nrow_i[2] >= 0 else 0.0
     w3 = nw_i[3] if nrow_i[3] >= 0 else 0.0
-    y = 0.0
     g = 0.0
     for k in range(psi_i.size):
         p = w0 * phi_cw[r0, k] + w1 * phi_cw[r1, k] + w2 * phi_cw[r2, k] + w3 * phi_cw[r3, k]
         psi_i[k] = p
-        y += p * pr[k]
         g += p * p * ik[k]
-    return y, g
+    return g
 
 
 @nb.njit(cache=True)
@@ -175,6 +172,110 @@ def _cw_combine(A, nrow_i, nw_i, out):
         out[k] = s
 
 
+@nb.njit(cache=True, fastmath=FAST)
+def _screen(U, G, F):
+    """F[b, j] = G[b] . U[j] in single precision for every variant b and dropper j.
+
+    Blocks of 4 variants x 4 droppers keep 16 sums in registers, so each row loaded from
+    memory feeds four products (the product is then compute-bound, not bandwidth-bound);
+    left-over variants go one at a time through ``_matvec4_f32``."""
+    nd, m = U.shape
+    B = G.shape[0]
+    B4 = B - B % 4
+    nd4 = nd - nd % 4
+    for b in range(0, B4, 4):
+        for j in range(0, nd4, 4):
+            s00 = np.float32(0.0)
+            s01 = np.float32(0.0)
+            s02 = np.float32(0.0)
+            s03 = np.float32(0.0)
+            s10 = np.float32(0.0)
+            s11 = np.float32(0.0)
+            s12 = np.float32(0.0)
+            s13 = np.float32(0.0)
+            s20 = np.float32(0.0)
+            s21 = np.float32(0.0)
+            s22 = np.float32(0.0)
+            s23 = np.float32(0.0)
+            s30 = np.float32(0.0)
+            s31 = np.float32(0.0)
+            s32 = np.float32(0.0)
+            s33 = np.float32(0.0)
+            for k in range(m):
+                g0 = G[b, k]
+                g1 = G[b + 1, k]
+                g2 = G[b + 2, k]
+                g3 = G[b + 3, k]
+                u0 = U[j, k]
+                u1 = U[j + 1, k]
+                u2 = U[j + 2, k]
+                u3 = U[j + 3, k]
+                s00 += g0 * u0
+                s01 += g0 * u1
+                s02 += g0 * u2
+                s03 += g0 * u3
+                s10 += g1 * u0
+                s11 += g1 * u1
+                s12 += g1 * u2
+                s13 += g1 * u3
+                s20 += g2 * u0
+                s21 += g2 * u1
+                s22 += g2 * u2
+                s23 += g2 * u3
+                s30 += g3 * u0
+                s31 += g3 * u1
+                s32 += g3 * u2
+                s33 += g3 * u3
+            F[b, j], F[b, j + 1], F[b, j + 2], F[b, j + 3] = s00, s01, s02, s03
+            F[b + 1, j], F[b + 1, j + 1], F[b + 1, j + 2], F[b + 1, j + 3] = s10, s11, s12, s13
+            F[b + 2, j], F[b + 2, j + 1], F[b + 2, j + 2], F[b + 2, j + 3] = s20, s21, s22, s23
+            F[b + 3, j], F[b + 3, j + 1], F[b + 3, j + 2], F[b + 3, j + 3] = s30, s31, s32, s33
+        for j in range(nd4, nd):
+            for bb in range(b, b + 4):
+                s = np.float32(0.0)
+                for k in range(m):
+                    s += G[bb, k] * U[j, k]
+                F[bb, j] = s
+    for b in range(B4, B):
+        _matvec4_f32(U, G[b], F[b])
+
+
+@nb.njit(cache=True, fastmath=FAST)
+def _dropper_vector(pr, hv, kfac, beta_d, gv, gv32):
+    """gv = (1 + a1 beta) q* - beta h (dropper force per unit k, and its float32 copy); |gv|."""
+    gn2 = 0.0
+    for k in range(pr.size):
+        gk = kfac * pr[k] - beta_d * hv[k]
+        gv[k] = gk
+        gv32[k] = gk
+        gn2 += gk * gk
+    return np.sqrt(gn2)
+
+
+@nb.njit(cache=True, fastmath=FAST)
+def _advance(q, qd, qdd, pr, hv, gv, gv32, fv, ik, c_q, c_v, c_a, a0, a1, a2, a3, a4, a5, dt, gamma,
+             kfac, beta_d):
+    """End of the step, q = q* + Dh^-1 F, and in the same pass the next step's diagonal
+    predictor q* and history h, with its dropper vector gv; returns |gv|."""
+    gn2 = 0.0
+    for k in range(q.size):
+        qn = pr[k] + ik[k] * fv[k]
+        anew = a0 * (qn - q[k]) - a2 * qd[k] - a3 * qdd[k]
+        vn = qd[k] + dt * ((1.0 - gamma) * qdd[k] + gamma * anew)
+        q[k] = qn
+        qd[k] = vn
+        qdd[k] = anew
+        h = a1 * qn + a4 * vn + a5 * anew
+        hv[k] = h
+        p = c_q[k] * qn + c_v[k] * vn + c_a[k] * anew
+        pr[k] = p
+        gk = kfac * p - beta_d * h
+        gv[k] = gk
+        gv32[k] = gk
+        gn2 += gk * gk
+    return np.sqrt(gn2)
+
+
 @nb.njit(cache=True, nogil=True)
 def integrate(w2, delta, Ud, Ud32, ud_norm, d_T0, d_k, d_ratio, beta_d,
               Uc, damp_s, Wd, Hc, HUc, WHUc, HUd,
@@ -183,10 +284,17 @@ def integrate(w2, delta, Ud, Ud32, ud_norm, d_T0, d_k, d_ratio, beta_d,
               Mp, Cp, Kinv_p, F_up, x_start, n_stage,
               law, kc, expo, restitution, v_min,
               dt, nsteps, speed, nb_beta, nb_gamma, x_end):
+    """B variants -- pantograph sets Mp[b], Cp[b], Kinv_p[b], F_up[b], n_stage[b] (each
+    (P, ...)) on the same structure, speed, contact law and time step -- stepped together.
+    The variants share the contact geometry of each step (same positions) and the dropper
+    screen is one blocked product for all of them; everything else is each variant's own,
+    so every variant's result is the one it gets alone (B = 1), to round-off of the product
+    order inside the screen, whose decisions are exact anyway."""
     nm = w2.size
     nr = Uc.shape[0]
-    P = Mp.shape[0]
-    S = Mp.shape[1]
+    B = Mp.shape[0]
+    P = Mp.shape[1]
+    S = Mp.shape[2]
     nd = d_T0.size
     ns = phi_s.shape[0]
     a0 = 1.0 / (nb_beta * dt * dt)
@@ -197,122 +305,87 @@ def integrate(w2, delta, Ud, Ud32, ud_norm, d_T0, d_k, d_ratio, beta_d,
     a5 = dt / 2.0 * (nb_gamma / nb_beta - 2.0)
     ik = 1.0 / (w2 + a0 + a1 * delta)
     kfac = 1.0 + a1 * beta_d          # keff_j = kfac k_j
+    eps_fac = 2.0 * (nm + 2) * U32 / (1.0 - (nm + 2) * U32)
+    c_q = ik * (a0 + a1 * delta)      # diagonal predictor: q* = c_q q + c_v q' + c_a q''
+    c_v = ik * (a2 + a4 * delta)
+    c_a = ik * (a3 + a5 * delta)
 
-    q = np.zeros(nm)
-    qd = np.zeros(nm)
-    qdd = np.zeros(nm)
-    pr = np.zeros(nm)          # predictor q* (then the end-of-step q)
-    hv = np.zeros(nm)          # Newmark history h = a1 q + a4 q' + a5 q''
-    gv = np.zeros(nm)          # (1 + a1 beta) q* - beta h: dropper force per unit k
-    fv = np.zeros(nm)          # modal force of this step's corrections
+    # ---- state of each variant
+    q = np.zeros((B, nm))
+    qd = np.zeros((B, nm))
+    qdd = np.zeros((B, nm))
+    pr = np.zeros((B, nm))         # predictor q* of the coming step (zero state: zero)
+    hv = np.zeros((B, nm))         # Newmark history h = a1 q + a4 q' + a5 q''
+    gv = np.zeros((B, nm))         # (1 + a1 beta) q* - beta h: dropper force per unit k
+    gv32 = np.zeros((B, nm), np.float32)
+    gnorm = np.zeros(B)
+    fstar = np.zeros((B, nd))      # predicted dropper forces F*_j (exact where fex)
+    fapp = np.zeros((B, nd))       # single-precision screen of F*_j, within fbound of it
+    fbound = np.zeros((B, nd))
+    fex = np.zeros((B, nd), np.bool_)
+    screen = Ud32.shape[0] == nd and nd > 0
+    n_exact = np.zeros(B, np.int64)
+    z = np.zeros((B, P, S))
+    zd = np.zeros((B, P, S))
+    zdd = np.zeros((B, P, S))
+    zs = np.zeros((B, P, S))
+    force = np.zeros((B, P, nsteps + 1))
+    height = np.zeros((B, P, nsteps + 1))
+    pan = np.zeros((B, P, S, nsteps + 1))
+    sup = np.zeros((B, ns, nsteps + 1))
+    slack_steps = np.zeros(B, np.int64)
+    max_iter_used = np.zeros(B, np.int64)
+    delta0 = np.zeros((B, P))
+    for b in range(B):
+        for i in range(P):
+            delta0[b, i] = F_up[b, i] / kc if law == PENALTY else (F_up[b, i] / kc) ** (1.0 / expo)
+            force[b, i, 0] = F_up[b, i] if x_start[i] >= 0.0 else 0.0
+    delta_prev = delta0.copy()
+    ddelta_prev = np.zeros((B, P))
+    v_imp = np.full((B, P), v_min)
+    in_contact = np.ones((B, P), np.bool_)
+    slack = np.zeros((B, nd), np.bool_)
+    dlin = delta0.copy()
+    ddel = np.zeros((B, P))
+    gstar = np.zeros((B, P))
+    ystar = np.zeros((B, P))
+
+    # ---- contact geometry of the step, shared by the variants
+    elem = np.zeros(P, np.int64)
+    z0 = np.zeros(P)
+    on = np.zeros(P, np.bool_)
+    nrow = np.zeros((P, 4), np.int64)
+    nw = np.zeros((P, 4))
+    psi = np.zeros((P, nm))
+    hc = np.zeros((P, nr))
+    whc = np.zeros((P, nr))
+    gcc = np.zeros(P)
+    gdc = np.zeros((P, nd))
+    gdcf = np.zeros((P, nd))
+    gx = np.zeros((P, P))
+
+    # ---- scratch, reused by one variant after the other
+    fv = np.zeros(nm)              # modal force of this step's corrections
     y1 = np.zeros(nr)
     tt = np.zeros(nr)
     sst = np.zeros(nr)
     tmp = np.zeros(nr)
     acc = np.zeros(nr)
     coef = np.zeros(nr)
-    fstar = np.zeros(nd)       # predicted dropper forces F*_j (exact where fex)
-    fapp = np.zeros(nd)        # single-precision screen of F*_j, within fbound of it
-    fbound = np.zeros(nd)
-    fex = np.zeros(nd, np.bool_)
-    gv32 = np.zeros(nm, np.float32)
-    screen = Ud32.shape[0] == nd and nd > 0
-    n_exact = 0
-    psi = np.zeros((P, nm))
-    hc = np.zeros((P, nr))
-    whc = np.zeros((P, nr))
-    z = np.zeros((P, S))
-    zd = np.zeros((P, S))
-    zdd = np.zeros((P, S))
-    zs = np.zeros((P, S))
     rp = np.zeros(S)
-
-    force = np.zeros((P, nsteps + 1))
-    height = np.zeros((P, nsteps + 1))
-    pan = np.zeros((P, S, nsteps + 1))
-    sup = np.zeros((ns, nsteps + 1))
-    slack_steps = 0
-    max_iter_used = 0
-
-    delta0 = np.zeros(P)
-    for i in range(P):
-        delta0[i] = F_up[i] / kc if law == PENALTY else (F_up[i] / kc) ** (1.0 / expo)
-        force[i, 0] = F_up[i] if x_start[i] >= 0.0 else 0.0
-    delta_prev = delta0.copy()
-    ddelta_prev = np.zeros(P)
-    v_imp = np.full(P, v_min)
-    in_contact = np.ones(P, np.bool_)
-    slack = np.zeros(nd, np.bool_)
-    elem = np.zeros(P, np.int64)
     maxm = P + nd
     kind = np.zeros(maxm, np.int64)
     eid = np.zeros(maxm, np.int64)
     A = np.zeros((maxm, maxm))
     rhs = np.zeros(maxm)
     lam = np.zeros(maxm)
-    gstar = np.zeros(P)
-    ystar = np.zeros(P)
-    z0 = np.zeros(P)
-    on = np.zeros(P, np.bool_)
-    nrow = np.zeros((P, 4), np.int64)
-    nw = np.zeros((P, 4))
-    gcc = np.zeros(P)
-    gdc = np.zeros((P, nd))
-    gdcf = np.zeros((P, nd))
     fcol = np.zeros(nd)
-    gx = np.zeros((P, P))
     damp = np.zeros(2)
-    dlin = delta0.copy()
-    ddel = np.zeros(P)
 
     for step in range(1, nsteps + 1):
         t = step * dt
-        # ---------------- modal predictor q* = K^-1 r (diagonal, Woodbury on the dampers)
-        for k in range(nm):
-            h = a1 * q[k] + a4 * qd[k] + a5 * qdd[k]
-            hv[k] = h
-            pr[k] = ik[k] * (a0 * q[k] + a2 * qd[k] + a3 * qdd[k] + delta[k] * h)
-        if nr > 0:
-            for j in range(nr):
-                y1[j] = _dot(Uc[j], pr)
-                tmp[j] = damp_s[j] * _dot(Uc[j], hv)       # S Uc h
-            _matvec(Hc, tmp, tt)
-            for j in range(nr):
-                tt[j] += y1[j]
-            _matvec(Wd, tt, sst)
-            for j in range(nr):
-                sst[j] = tmp[j] - sst[j]      # q* = pr + Dh^-1 Uc^T sst
-                if sst[j] != 0.0:
-                    for k in range(nm):
-                        pr[k] += ik[k] * sst[j] * Uc[j, k]
-        gn2 = 0.0
-        for k in range(nm):
-            gk = kfac * pr[k] - beta_d * hv[k]
-            gv[k] = gk
-            gv32[k] = gk
-            gn2 += gk * gk
-        if screen:
-            # screen every dropper in single precision; a dropper whose force the bound
-            # cannot place on one side of zero gets its exact F*_j (``exact`` below)
-            _matvec4_f32(Ud32, gv32, fapp)
-            eps = 2.0 * (nm + 2) * U32 / (1.0 - (nm + 2) * U32) * np.sqrt(gn2)
-            for j in range(nd):
-                fapp[j] = d_T0[j] + d_k[j] * fapp[j]
-                fbound[j] = d_k[j] * (eps * ud_norm[j] + 1e-30) + 1e-12 * abs(d_T0[j])
-                fex[j] = False
-        elif nd > 0:
-            _matvec4(Ud, gv, fstar)
-            for j in range(nd):
-                fstar[j] = d_T0[j] + d_k[j] * fstar[j]
-                fex[j] = True
-        for j in range(nd):
-            if slack[j] and not fex[j]:
-                fstar[j] = d_T0[j] + d_k[j] * _dot(Ud[j], gv)
-                fex[j] = True
-                n_exact += 1
-        # ---------------- pantograph predictors and contact geometry
+        # ---------------- contact geometry (positions are the same for every variant)
         for i in range(P):
-            pantograph_predict(i, n_stage[i], Mp, Cp, Kinv_p, F_up, z, zd, zdd, zs, rp, a0, a1, a2, a3, a4, a5)
             xp = x_start[i] + speed * t
             on[i] = xp >= 0.0 and xp <= x_end
             if not on[i]:
@@ -324,7 +397,7 @@ def integrate(w2, delta, Ud, Ud32, ud_norm, d_T0, d_k, d_ratio, beta_d,
             nrow[i, 2] = cw_rows[e + 1, 0]
             nrow[i, 3] = cw_rows[e + 1, 1]
             z0[i] = nw[i, 0] * cw_w0[e] + nw[i, 1] * cw_t0[e] + nw[i, 2] * cw_w0[e + 1] + nw[i, 3] * cw_t0[e + 1]
-            ystar[i], g = _shape(phi_cw, nrow[i], nw[i], pr, ik, psi[i])
+            g = _shape(phi_cw, nrow[i], nw[i], ik, psi[i])
             for j in range(nd):
                 gdc[i, j] = 0.0
                 gdcf[i, j] = 0.0
@@ -340,10 +413,9 @@ def integrate(w2, delta, Ud, Ud32, ud_norm, d_T0, d_k, d_ratio, beta_d,
                 _cw_combine(WHUc, nrow[i], nw[i], whc[i])
                 g -= _dot(hc[i], whc[i])
             for a in range(4):
-                for b in range(4):
-                    g += nw[i, a] * nw[i, b] * R_e[e, a, b]
+                for c in range(4):
+                    g += nw[i, a] * nw[i, c] * R_e[e, a, c]
             gcc[i] = g
-            gstar[i] = delta0[i] + zs[i, 0] - z0[i] - ystar[i]
         for i in range(P):
             for k2 in range(i + 1, P):
                 if on[i] and on[k2]:
@@ -351,161 +423,205 @@ def integrate(w2, delta, Ud, Ud32, ud_norm, d_T0, d_k, d_ratio, beta_d,
                     if nr > 0:
                         gx[i, k2] -= _dot(hc[i], whc[k2])
                     gx[k2, i] = gx[i, k2]
-        for j in range(nd):
-            if d_ratio[j] >= 1.0:
-                slack[j] = False
-        # ---------------- active set / Newton (as solvers.newmark)
-        it = 0
-        while True:
-            it += 1
-            m = 0
-            for i in range(P):
-                if on[i] and in_contact[i]:
-                    kind[m] = 0
-                    eid[m] = i
-                    m += 1
-            for j in range(nd):
-                if slack[j]:
-                    kind[m] = 1
-                    eid[m] = j
-                    m += 1
-            for r in range(m):
-                for c in range(m):
-                    A[r, c] = _g(kind[r], eid[r], kind[c], eid[c], gcc, gx, gdc, gdcf, Gf_dd)
-                if kind[r] == 0:
-                    i = eid[r]
-                    dg, rr = contact_row(law, kc, expo, restitution, v_imp[i], dt, dlin[i], delta_prev[i],
-                                         ddelta_prev[i], damp)
-                    A[r, r] += dg + Kinv_p[i, 0, 0]
-                    rhs[r] = gstar[i] + rr
-                else:
-                    j = eid[r]
-                    keff = kfac * d_k[j]
-                    A[r, r] -= 1.0 / (keff * (1.0 - d_ratio[j]))
-                    rhs[r] = -fstar[j] / keff
-            for r in range(m):
-                lam[r] = rhs[r]
-            if m > 0 and not _gauss(A, lam, m):
-                raise RuntimeError("singular contact/dropper system")
-            changed = False
-            for i in range(P):
-                if not on[i]:
-                    continue
-                dl = gstar[i]
-                own = 0.0
-                for r in range(m):
-                    if kind[r] == 0 and eid[r] == i:
-                        own = lam[r]
-                    dl -= _g(0, i, kind[r], eid[r], gcc, gx, gdc, gdcf, Gf_dd) * lam[r]
-                dl -= Kinv_p[i, 0, 0] * own
-                ddel[i] = dl
-                if in_contact[i]:
-                    if own < 0.0 or dl <= 0.0:
-                        in_contact[i] = False
-                        changed = True
-                    elif law != PENALTY and abs(dl - dlin[i]) > 1e-10 * (1.0 + abs(dl)):
-                        dlin[i] = dl
-                        changed = True
-                elif dl > 0.0:
-                    in_contact[i] = True
-                    dlin[i] = dl
-                    changed = True
-            for j in range(nd):
-                fcol[j] = 0.0          # sum_r G(j, r) lam_r for every dropper
-            for r in range(m):
-                lr = lam[r]
-                if kind[r] == 0:
-                    _axpy(lr, gdcf[eid[r]], fcol)
-                else:
-                    _axpy(lr, Gf_dd[eid[r]], fcol)     # symmetric
-            for j in range(nd):
-                if slack[j] or d_ratio[j] >= 1.0:
-                    continue
-                fj = kfac * d_k[j] * fcol[j]
-                if not fex[j]:
-                    if fapp[j] - fbound[j] + fj >= 0.0:
-                        continue                  # in tension whatever the rounding
-                    fstar[j] = d_T0[j] + d_k[j] * _dot(Ud[j], gv)
-                    fex[j] = True
-                    n_exact += 1
-                if fstar[j] + fj < 0.0:
-                    slack[j] = True
-                    changed = True
-            for r in range(m):
-                if kind[r] == 1 and lam[r] > 0.0:
-                    slack[eid[r]] = False
-                    changed = True
-            if not changed or it >= 60:
-                break
-        if it > max_iter_used:
-            max_iter_used = it
-        # ---------------- update: q = q* + Dh^-1 (F + Uc^T coef), F = sum lam Phi^T b
-        for k in range(nm):
-            fv[k] = 0.0
-        for r in range(m):
-            if kind[r] == 0:
-                _axpy(lam[r], psi[eid[r]], fv)
-            else:
-                _axpy(lam[r], Ud[eid[r]], fv)
+        # ---------------- modal predictor q* = K^-1 r: its diagonal part came with the last
+        # update (``_advance``); the discrete dampers add their Woodbury part here
         if nr > 0:
-            for j in range(nr):
-                acc[j] = 0.0                   # Uc Dh^-1 F
+            for b in range(B):
+                prb, hvb = pr[b], hv[b]
+                for j in range(nr):
+                    y1[j] = _dot(Uc[j], prb)
+                    tmp[j] = damp_s[j] * _dot(Uc[j], hvb)       # S Uc h
+                _matvec(Hc, tmp, tt)
+                for j in range(nr):
+                    tt[j] += y1[j]
+                _matvec(Wd, tt, sst)
+                for j in range(nr):
+                    sst[j] = tmp[j] - sst[j]      # q* = pr + Dh^-1 Uc^T sst
+                    if sst[j] != 0.0:
+                        for k in range(nm):
+                            prb[k] += ik[k] * sst[j] * Uc[j, k]
+                gnorm[b] = _dropper_vector(prb, hvb, kfac, beta_d, gv[b], gv32[b])
+        # ---------------- predicted dropper forces of every variant
+        if screen:
+            # screen every dropper in single precision; a dropper whose force the bound
+            # cannot place on one side of zero gets its exact F*_j (``exact`` below)
+            _screen(Ud32, gv32, fapp)
+            for b in range(B):
+                eps = eps_fac * gnorm[b]
+                for j in range(nd):
+                    fapp[b, j] = d_T0[j] + d_k[j] * fapp[b, j]
+                    fbound[b, j] = d_k[j] * (eps * ud_norm[j] + 1e-30) + 1e-12 * abs(d_T0[j])
+                    fex[b, j] = False
+        elif nd > 0:
+            for b in range(B):
+                _matvec4(Ud, gv[b], fstar[b])
+                for j in range(nd):
+                    fstar[b, j] = d_T0[j] + d_k[j] * fstar[b, j]
+                    fex[b, j] = True
+        for b in range(B):
+            gvb, fsb, feb, slb = gv[b], fstar[b], fex[b], slack[b]
+            for j in range(nd):
+                if slb[j] and not feb[j]:
+                    fsb[j] = d_T0[j] + d_k[j] * _dot(Ud[j], gvb)
+                    feb[j] = True
+                    n_exact[b] += 1
+            # ------------ pantograph predictors and the contact gaps
+            for i in range(P):
+                pantograph_predict(i, n_stage[b, i], Mp[b], Cp[b], Kinv_p[b], F_up[b], z[b], zd[b], zdd[b], zs[b],
+                                   rp, a0, a1, a2, a3, a4, a5)
+                if on[i]:
+                    ystar[b, i] = _dot(psi[i], pr[b])
+                    gstar[b, i] = delta0[b, i] + zs[b, i, 0] - z0[i] - ystar[b, i]
+            for j in range(nd):
+                if d_ratio[j] >= 1.0:
+                    slb[j] = False
+            # ------------ active set / Newton (as solvers.newmark)
+            it = 0
+            while True:
+                it += 1
+                m = 0
+                for i in range(P):
+                    if on[i] and in_contact[b, i]:
+                        kind[m] = 0
+                        eid[m] = i
+                        m += 1
+                for j in range(nd):
+                    if slb[j]:
+                        kind[m] = 1
+                        eid[m] = j
+                        m += 1
+                for r in range(m):
+                    for c in range(m):
+                        A[r, c] = _g(kind[r], eid[r], kind[c], eid[c], gcc, gx, gdc, gdcf, Gf_dd)
+                    if kind[r] == 0:
+                        i = eid[r]
+                        dg, rr = contact_row(law, kc, expo, restitution, v_imp[b, i], dt, dlin[b, i],
+                                             delta_prev[b, i], ddelta_prev[b, i], damp)
+                        A[r, r] += dg + Kinv_p[b, i, 0, 0]
+                        rhs[r] = gstar[b, i] + rr
+                    else:
+                        j = eid[r]
+                        keff = kfac * d_k[j]
+                        A[r, r] -= 1.0 / (keff * (1.0 - d_ratio[j]))
+                        rhs[r] = -fsb[j] / keff
+                for r in range(m):
+                    lam[r] = rhs[r]
+                if m > 0 and not _gauss(A, lam, m):
+                    raise RuntimeError("singular contact/dropper system")
+                changed = False
+                for i in range(P):
+                    if not on[i]:
+                        continue
+                    dl = gstar[b, i]
+                    own = 0.0
+                    for r in range(m):
+                        if kind[r] == 0 and eid[r] == i:
+                            own = lam[r]
+                        dl -= _g(0, i, kind[r], eid[r], gcc, gx, gdc, gdcf, Gf_dd) * lam[r]
+                    dl -= Kinv_p[b, i, 0, 0] * own
+                    ddel[b, i] = dl
+                    if in_contact[b, i]:
+                        if own < 0.0 or dl <= 0.0:
+                            in_contact[b, i] = False
+                            changed = True
+                        elif law != PENALTY and abs(dl - dlin[b, i]) > 1e-10 * (1.0 + abs(dl)):
+                            dlin[b, i] = dl
+                            changed = True
+                    elif dl > 0.0:
+                        in_contact[b, i] = True
+                        dlin[b, i] = dl
+                        changed = True
+                for j in range(nd):
+                    fcol[j] = 0.0          # sum_r G(j, r) lam_r for every dropper
+                for r in range(m):
+                    lr = lam[r]
+                    if kind[r] == 0:
+                        _axpy(lr, gdcf[eid[r]], fcol)
+                    else:
+                        _axpy(lr, Gf_dd[eid[r]], fcol)     # symmetric
+                for j in range(nd):
+                    if slb[j] or d_ratio[j] >= 1.0:
+                        continue
+                    fj = kfac * d_k[j] * fcol[j]
+                    if not feb[j]:
+                        if fapp[b, j] - fbound[b, j] + fj >= 0.0:
+                            continue                  # in tension whatever the rounding
+                        fsb[j] = d_T0[j] + d_k[j] * _dot(Ud[j], gvb)
+                        feb[j] = True
+                        n_exact[b] += 1
+                    if fsb[j] + fj < 0.0:
+                        slb[j] = True
+                        changed = True
+                for r in range(m):
+                    if kind[r] == 1 and lam[r] > 0.0:
+                        slb[eid[r]] = False
+                        changed = True
+                if not changed or it >= 60:
+                    break
+            if it > max_iter_used[b]:
+                max_iter_used[b] = it
+            # ------------ update: q = q* + Dh^-1 (F + Uc^T coef), F = sum lam Phi^T b
+            for k in range(nm):
+                fv[k] = 0.0
             for r in range(m):
                 if kind[r] == 0:
-                    _axpy(lam[r], hc[eid[r]], acc)
+                    _axpy(lam[r], psi[eid[r]], fv)
                 else:
-                    for j in range(nr):
-                        acc[j] += lam[r] * HUd[j, eid[r]]
-            _matvec(Wd, acc, coef)
-            for j in range(nr):
-                if coef[j] != 0.0:
-                    _axpy(-coef[j], Uc[j], fv)
-        for k in range(nm):
-            qn = pr[k] + ik[k] * fv[k]
-            anew = a0 * (qn - q[k]) - a2 * qd[k] - a3 * qdd[k]
-            qd[k] += dt * ((1.0 - nb_gamma) * qdd[k] + nb_gamma * anew)
-            qdd[k] = anew
-            q[k] = qn
-        nslack = 0
-        for j in range(nd):
-            if slack[j]:
-                nslack += 1
-        if nslack > 0:
-            slack_steps += 1
-        for i in range(P):
-            ns_ = n_stage[i]
-            fc = 0.0
-            if on[i]:
+                    _axpy(lam[r], Ud[eid[r]], fv)
+            if nr > 0:
+                for j in range(nr):
+                    acc[j] = 0.0                   # Uc Dh^-1 F
                 for r in range(m):
-                    if kind[r] == 0 and eid[r] == i:
-                        fc = lam[r]
-            else:
-                fc = F_up[i]
-            pantograph_correct(i, ns_, fc, zs, Kinv_p, z, zd, zdd, pan, step, a0, a2, a3, dt, nb_gamma)
-            if on[i]:
-                force[i, step] = fc
-                hgt = z0[i] + ystar[i]
-                for r in range(m):
-                    hgt += _g(0, i, kind[r], eid[r], gcc, gx, gdc, gdcf, Gf_dd) * lam[r]
-                height[i, step] = hgt
-                dnew = ddel[i]
-                ddnew = 2.0 / dt * (dnew - delta_prev[i]) - ddelta_prev[i]
-                if delta_prev[i] <= 0.0 and dnew > 0.0:
-                    v_imp[i] = max(abs(ddnew), v_min)
-                delta_prev[i] = dnew
-                ddelta_prev[i] = ddnew
-                dlin[i] = dnew if dnew > 0.0 else delta0[i]
-        if ns > 0:
-            _matvec4(phi_s, q, sup[:, step])
-        for s_ in range(ns):   # support uplift: modes + residual of this step's forces
-            u = 0.0
-            for r in range(m):
-                if kind[r] == 0:
-                    i = eid[r]
-                    for a in range(4):
-                        if nrow[i, a] >= 0:
-                            u += lam[r] * nw[i, a] * R_sc[s_, nrow[i, a]]
+                    if kind[r] == 0:
+                        _axpy(lam[r], hc[eid[r]], acc)
+                    else:
+                        for j in range(nr):
+                            acc[j] += lam[r] * HUd[j, eid[r]]
+                _matvec(Wd, acc, coef)
+                for j in range(nr):
+                    if coef[j] != 0.0:
+                        _axpy(-coef[j], Uc[j], fv)
+            qb = q[b]
+            gnorm[b] = _advance(qb, qd[b], qdd[b], pr[b], hv[b], gv[b], gv32[b], fv, ik, c_q, c_v, c_a,
+                                a0, a1, a2, a3, a4, a5, dt, nb_gamma, kfac, beta_d)
+            for j in range(nd):
+                if slb[j]:
+                    slack_steps[b] += 1
+                    break
+            for i in range(P):
+                fc = 0.0
+                if on[i]:
+                    for r in range(m):
+                        if kind[r] == 0 and eid[r] == i:
+                            fc = lam[r]
                 else:
-                    u += lam[r] * R_sd[s_, eid[r]]
-            sup[s_, step] += u
+                    fc = F_up[b, i]
+                pantograph_correct(i, n_stage[b, i], fc, zs[b], Kinv_p[b], z[b], zd[b], zdd[b], pan[b], step,
+                                   a0, a2, a3, dt, nb_gamma)
+                if on[i]:
+                    force[b, i, step] = fc
+                    hgt = z0[i] + ystar[b, i]
+                    for r in range(m):
+                        hgt += _g(0, i, kind[r], eid[r], gcc, gx, gdc, gdcf, Gf_dd) * lam[r]
+                    height[b, i, step] = hgt
+                    dnew = ddel[b, i]
+                    ddnew = 2.0 / dt * (dnew - delta_prev[b, i]) - ddelta_prev[b, i]
+                    if delta_prev[b, i] <= 0.0 and dnew > 0.0:
+                        v_imp[b, i] = max(abs(ddnew), v_min)
+                    delta_prev[b, i] = dnew
+                    ddelta_prev[b, i] = ddnew
+                    dlin[b, i] = dnew if dnew > 0.0 else delta0[b, i]
+            if ns > 0:
+                _matvec4(phi_s, qb, sup[b, :, step])
+            for s_ in range(ns):   # support uplift: modes + residual of this step's forces
+                u = 0.0
+                for r in range(m):
+                    if kind[r] == 0:
+                        i = eid[r]
+                        for a in range(4):
+                            if nrow[i, a] >= 0:
+                                u += lam[r] * nw[i, a] * R_sc[s_, nrow[i, a]]
+                    else:
+                        u += lam[r] * R_sd[s_, eid[r]]
+                sup[b, s_, step] += u
     return force, height, pan, sup, slack_steps, max_iter_used, n_exact

@@ -3,8 +3,8 @@
 # seed 004's design bounds, at 300 km/h; the convergence of the indices against n
 # (16, 32, 64, 128) comes from the same runs. Seed 004's +-1 % ranking (studies/
 # dsa380_local.yaml) is local; this one is global over the whole design box.
-# Model as studies/dsa380_optimise.yaml (14 spans, FE solver). n (k + 2) = 128 x 10 = 1280
-# runs, about 16 minutes on 2 cores; raise n to 256 for tighter intervals (the first 1280
+# Model as studies/dsa380_optimise.yaml (14 spans, modal solver). n (k + 2) = 128 x 10 = 1280
+# runs (16 minutes on 2 cores with FE, see docs/FINDINGS.md for the modal time); raise n to 256 for tighter intervals (the first 1280
 # runs are the same).
 # Uplift: the dsa380 preset's law static + a v^2 + b v + c passes through the measured mean
 # contact forces, but the lower-frame spring (74 N/m) takes k1 x rise off the contact force,
@@ -26,7 +26,7 @@ model:
     pantograph.uplift.aero.c: 84.08
 speeds_kmh: [300]
 analysis: {spans: [5, 11]}
-solver: {kind: fe, element_length: 1.0, stop_after_window: true}   # FE: faster than modal here, docs/FINDINGS.md
+solver: {kind: modal, element_length: 1.0, stop_after_window: true}   # modal: 4.6x faster than FE here, docs/FINDINGS.md
 objective: {output: std}
 outputs: [std, mean, min]
 parameters:

@@ -8,7 +8,7 @@ give the same answers.
 
 A *runner* is a picklable object with ``version`` (goes into the key), ``run(case,
 histories) -> result`` and, optionally, ``batched = True`` with ``run_batch(cases,
-histories) -> [result]``, ``group(case) -> hashable`` and ``batch_size`` (cases of one
+histories, threads) -> [result]``, ``group(case) -> hashable`` and ``batch_size`` (cases of one
 group, e.g. one catenary, are solved together, ``batch_size`` at a time) -- this is where
 a batched simulator plugs in.  Cheap runners set
 ``chunk_size`` so that many cases travel to a worker in one task.
@@ -31,10 +31,12 @@ class Outcome:
     from_store: bool
 
 
-def _work(runner, items: list[tuple[str, dict]], histories: bool) -> list[tuple[str, dict]]:
+def _work(runner, items: list[tuple[str, dict]], histories: bool, threads: int | None = None) -> list[tuple[str, dict]]:
+    """Run one chunk; ``threads``: how many threads a batched runner may use (1 in a worker of
+    a process pool, whose siblings already fill the cores; None: its own choice)."""
     cases = [c for _, c in items]
     if len(cases) > 1 and getattr(runner, "batched", False):
-        results = runner.run_batch(cases, histories)
+        results = runner.run_batch(cases, histories, threads)
     else:
         results = [runner.run(c, histories) for c in cases]
     return [(k, r) for (k, _), r in zip(items, results)]
@@ -67,7 +69,7 @@ def _joblib(chunks, runner, histories, jobs) -> Iterator:
     from joblib import Parallel, delayed
 
     par = Parallel(n_jobs=jobs, return_as="generator_unordered")
-    yield from par(delayed(_work)(runner, chunk, histories) for chunk in chunks)
+    yield from par(delayed(_work)(runner, chunk, histories, 1) for chunk in chunks)
 
 
 def _dask(chunks, runner, histories, address) -> Iterator:
@@ -78,7 +80,7 @@ def _dask(chunks, runner, histories, address) -> Iterator:
     except (OSError, TimeoutError) as exc:
         raise ConfigError(f"scheduler {address}: cannot connect ({exc})") from None
     try:
-        futures = [client.submit(_work, runner, chunk, histories, pure=False) for chunk in chunks]
+        futures = [client.submit(_work, runner, chunk, histories, 1, pure=False) for chunk in chunks]
         for fut in as_completed(futures, loop=client.loop):
             yield fut.result()
     finally:

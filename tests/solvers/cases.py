@@ -1,5 +1,7 @@
 """Small models shared by the solver tests (plain dataclasses, no configuration files)."""
-from solvers.params import CatenaryParams, PantographParams, WireParams
+import dataclasses
+
+from solvers.params import CatenaryParams, PantographParams, StitchParams, WireParams
 
 EN50318 = CatenaryParams(
     n_spans=10, span_length=60.0, encumbrance=1.2,
@@ -12,3 +14,5 @@ SMALL = CatenaryParams(
     dropper_positions=(3.0, 9.0, 15.0, 21.0, 27.0))
 
 PANTO2 = PantographParams(masses=(7.2, 15.0), stiffness=(4200.0, 50.0), damping=(10.0, 90.0), uplift=120.0)
+
+STITCHED = dataclasses.replace(SMALL, n_spans=4, stitch=StitchParams(WireParams(3500.0, 0.31, 10.0), 12.0))

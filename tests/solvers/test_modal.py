@@ -9,7 +9,7 @@ import scipy.sparse.linalg as spla
 from solvers import fe, modal, modal_basis, modal_eigen, modal_structure
 from solvers.params import ContactParams, ModalParams, RunParams, StitchParams, StitchSimplificationParams, WireParams
 
-from cases import PANTO2, SMALL
+from cases import PANTO2, SMALL, STITCHED
 
 KEYS = ("mean", "std", "max", "min")
 
@@ -131,10 +131,6 @@ def test_mode_cache_round_trip(tmp_path):
     other = modal_structure.overhead(dataclasses.replace(SMALL, steady_arm_mass=2.0), 1.0)
     assert modal_basis.cache_key(other, None, 50.0) != modal_basis.cache_key(s, None, 50.0)
     assert not list(tmp_path.glob("*.tmp"))   # atomic write leaves no partial file
-
-
-STITCHED = dataclasses.replace(SMALL, n_spans=4, dropper_positions=(3.0, 9.0, 15.0, 21.0, 27.0),
-                               stitch=StitchParams(WireParams(3500.0, 0.31, 10.0), 12.0))
 
 
 def test_simplified_stitch_converges_in_stiffness():

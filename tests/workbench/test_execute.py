@@ -91,6 +91,7 @@ class _BatchRunner:
 
     def __init__(self):
         self.batches = []
+        self.threads = []
 
     @staticmethod
     def group(case):
@@ -99,8 +100,9 @@ class _BatchRunner:
     def run(self, case, histories):
         return {"pantographs": [{"y": case["x"] * 2.0}], "wall_s": 0.0}
 
-    def run_batch(self, cases, histories):
+    def run_batch(self, cases, histories, threads=None):
         self.batches.append([(c["line"], c["x"]) for c in cases])
+        self.threads.append(threads)
         return [self.run(c, histories) for c in cases]
 
 
@@ -112,5 +114,6 @@ def test_batched_runner_gets_grouped_batches_and_results_keep_their_order(tmp_pa
     assert all(len({line for line, _ in b}) == 1 and len(b) <= 3 for b in runner.batches)
     assert sum(len(b) for b in runner.batches) == 10         # the repeated case ran once
     assert [o.from_store for o in out][-1] is True
+    assert set(runner.threads) == {None}      # in this process: the runner picks its threads
     again = execute(cases, runner, store, progress=False)
     assert all(o.from_store for o in again) and sum(len(b) for b in runner.batches) == 10

@@ -48,13 +48,13 @@ class SimulationRunner:
 
         return _plain(simulate.run_case(Case.model_validate(case), histories=histories))
 
-    def run_batch(self, cases: list[dict], histories: bool) -> list[dict]:
+    def run_batch(self, cases: list[dict], histories: bool, threads: int | None = None) -> list[dict]:
         from .. import simulate
         from ..model import Case
 
         if histories:
             return [self.run(c, True) for c in cases]
-        return [_plain(r) for r in simulate.run_cases([Case.model_validate(c) for c in cases])]
+        return [_plain(r) for r in simulate.run_cases([Case.model_validate(c) for c in cases], workers=threads)]
 
     @staticmethod
     def group(case: dict) -> str:
