@@ -12,14 +12,14 @@ import sys
 
 from .model import ConfigError
 
-COMMANDS = ["simulate", "validate", "elasticity", "run", "store", "report"]
+COMMANDS = ["simulate", "validate", "elasticity", "stitch-calibrate", "run", "store", "report"]
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m workbench", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     for name in COMMANDS:
-        importlib.import_module(f"workbench.commands.{name}").add_parser(sub)
+        importlib.import_module(f"workbench.commands.{name.replace('-', '_')}").add_parser(sub)
     return parser
 
 

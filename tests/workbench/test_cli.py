@@ -52,3 +52,22 @@ def test_unrealisable_geometry_is_a_clear_error(capsys):
     rc = main(["simulate", "--catenary", "en50318-2002", "--pantograph", "cx", "--speed", "200",
                "--set", "catenary.contact_wire.presag=0.4", *SHORT])
     assert rc == 2 and "would push" in capsys.readouterr().err
+
+
+def test_stitch_calibrate_json_contract(capsys):
+    """On a short stitched line (3 spans of 30 m, 12 m stitch wire) the fitted pair matches the
+    direct stitch wire's elasticity better than seed 000's published pair does."""
+    rc = main(["stitch-calibrate", "--catenary", "datong-xian-like", "--spans", "3", "--json",
+               "--set", "catenary.spans.length=30", "--set", "catenary.stitch_wire.length=12",
+               "--set", "catenary.droppers.positions=[4,10,15,20,26]"])
+    assert rc == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out) >= {"spacing_m", "stiffness_N_per_m", "rms_error", "max_error", "seed000_rms_error",
+                        "x_m", "direct_mm_per_N", "simplified_mm_per_N"}
+    assert 0 < out["spacing_m"] < 30 and out["stiffness_N_per_m"] > 0
+    assert out["rms_error"] < out["seed000_rms_error"]
+
+
+def test_stitch_calibrate_needs_a_stitch_wire(capsys):
+    assert main(["stitch-calibrate", "--catenary", "en50318-2002"]) == 2
+    assert "catenary.stitch_wire" in capsys.readouterr().err
