@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from solvers import fe, modal, modal_basis, modal_eigen, modal_structure, rigid
+from solvers import fe, modal, modal_basis, modal_eigen, modal_structure, rigid, stitch_calibration
 from solvers.params import ContactParams, ModalParams, RunParams, StitchSimplificationParams
 from workbench.model import build_case, convert
 
@@ -77,6 +77,11 @@ def stitch(spans=10, speed=300.0):
         r = modal.simulate(cat, [pan], contact, run, dataclasses.replace(
             m, stitch=StitchSimplificationParams(19.0, k)), cache_dir=None)
         print(_fmt(f"simplified, d_S 19 m, K'_s {k:.0e}", r.stats[0], r.wall_s))
+    cal = stitch_calibration.calibrate(cat, run.element_length)
+    p = cal.params
+    r = modal.simulate(cat, [pan], contact, run, dataclasses.replace(m, stitch=p), cache_dir=None)
+    print(_fmt(f"simplified, calibrated: d_S {p.spacing:.2f} m, K'_s {p.stiffness:.3g} "
+               f"(elasticity rms {100 * cal.rms_error:.1f} %; {r.info['modes']} modes)", r.stats[0], r.wall_s))
 
 
 def rigid_study(speeds=(20, 40, 60, 80, 100, 120)):
