@@ -2,6 +2,7 @@
 
     python -m bench.modal_studies convergence   # EN 50318:2002, modal vs FE vs cut-off
     python -m bench.modal_studies stitch        # datong-xian-like: d_S, K'_s, direct stitch
+    python -m bench.modal_studies coupling      # residual flexibility left out between pantographs
     python -m bench.modal_studies rigid         # metro-rigid: span frequencies, 20-120 km/h
 """
 from __future__ import annotations
@@ -11,6 +12,8 @@ import sys
 import time
 
 import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 
 from solvers import fe, modal, modal_basis, modal_eigen, modal_structure, rigid, stitch_calibration
 from solvers.params import ContactParams, ModalParams, RunParams, StitchSimplificationParams
@@ -84,6 +87,27 @@ def stitch(spans=10, speed=300.0):
                f"(elasticity rms {100 * cal.rms_error:.1f} %; {r.info['modes']} modes)", r.stats[0], r.wall_s))
 
 
+def coupling(distances=(5, 10, 20, 50, 100, 200)):
+    """What the modal solver leaves out between two pantographs: the residual flexibility of
+    the truncated modes, R = K^-1 - Phi W^-2 Phi^T, between contact points d apart, against
+    R at one point and against the static compliance K^-1 at one point (default basis)."""
+    for name in ("en50318-2002", "datong-xian-like"):
+        case = build_case(name, "dsa380", 300.0, overrides={"solver.kind": "modal"})
+        cat, m = convert.catenary_params(case.catenary), convert.modal_params(case)
+        s = modal_structure.overhead(cat, case.solver.element_length)
+        b = modal_basis.compute(s, m.modes, m.cutoff_hz, dropper_modes=m.dropper_modes)
+        x0 = cat.length / 2 + 0.3 * cat.span_length
+        B = s.cw_vectors([x0] + [x0 - d for d in distances])
+        U = spla.splu(sp.csc_matrix(s.K)).solve(B[:, [0]].toarray())[:, 0]
+        cw_dofs = np.sort(np.concatenate([s.cw_w[s.cw_w >= 0], s.cw_t[s.cw_t >= 0]]))
+        psi = B[cw_dofs].T @ b.phi_cw                     # modal shape at each point
+        static = B.T @ U
+        R = static - (psi * (1.0 / b.omega2)) @ psi[0]
+        print(f"{name}: R(x, x) = {R[0]:.3e} m/N = {R[0] / static[0]:.2%} of K^-1(x, x)")
+        for d, r, k in zip(distances, R[1:], static[1:]):
+            print(f"| {d} m | {r / R[0]:+.1e} | {r / static[0]:+.1e} | {k / static[0]:+.2e} |")
+
+
 def rigid_study(speeds=(20, 40, 60, 80, 100, 120)):
     """metro-rigid + metro-3mass: span frequencies of the preset beam vs the simply supported
     formula, then contact statistics over spans 2-23 at 20-120 km/h."""
@@ -111,4 +135,4 @@ def rigid_study(speeds=(20, 40, 60, 80, 100, 120)):
 
 
 if __name__ == "__main__":
-    {"convergence": convergence, "stitch": stitch, "rigid": rigid_study}[sys.argv[1]]()
+    {"convergence": convergence, "stitch": stitch, "coupling": coupling, "rigid": rigid_study}[sys.argv[1]]()

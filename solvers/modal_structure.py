@@ -53,6 +53,20 @@ class Structure:
         """Kelvin-Voigt damper of each dropper [N s/m]: its share beta k_j of beta K."""
         return self.beta * self.dropper_k
 
+    def cw_vectors(self, x) -> sp.csc_matrix:
+        """(n, len(x)): column c = the contact-wire displacement at x[c] as a row of Hermite
+        weights (a unit upward force there, as a load vector)."""
+        rows, cols, vals = [], [], []
+        for c, xi in enumerate(np.atleast_1d(np.asarray(x, float))):
+            e = int(np.clip(np.searchsorted(self.cw_x, xi, side="right") - 1, 0, self.cw_x.size - 2))
+            le = self.cw_x[e + 1] - self.cw_x[e]
+            dofs = np.array([self.cw_w[e], self.cw_t[e], self.cw_w[e + 1], self.cw_t[e + 1]])
+            keep = dofs >= 0
+            rows += list(dofs[keep])
+            cols += [c] * int(keep.sum())
+            vals += list(hermite((xi - self.cw_x[e]) / le, le)[keep])
+        return sp.csc_matrix((vals, (rows, cols)), shape=(self.K.shape[0], c + 1))
+
     def damping_matrix(self) -> sp.csr_matrix:
         B = self.damp_B
         return (self.alpha * self.M + self.beta * self.K + B @ sp.diags(self.damp_s) @ B.T).tocsr()

@@ -19,25 +19,13 @@ import scipy.optimize as so
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .catenary_fe import hermite
 from .modal_structure import Structure, overhead
 from .params import CatenaryParams, StitchSimplificationParams
 
 
 def elasticity(s: Structure, x: np.ndarray) -> np.ndarray:
     """Static elasticity [m/N] of the contact wire at the points x of a linear structure."""
-    n = s.K.shape[0]
-    rows, cols, vals = [], [], []
-    for c, xi in enumerate(np.asarray(x, float)):
-        e = int(np.clip(np.searchsorted(s.cw_x, xi, side="right") - 1, 0, s.cw_x.size - 2))
-        le = s.cw_x[e + 1] - s.cw_x[e]
-        dofs = np.array([s.cw_w[e], s.cw_t[e], s.cw_w[e + 1], s.cw_t[e + 1]])
-        N = hermite((xi - s.cw_x[e]) / le, le)
-        keep = dofs >= 0
-        rows += list(dofs[keep])
-        cols += [c] * int(keep.sum())
-        vals += list(N[keep])
-    B = sp.csc_matrix((vals, (rows, cols)), shape=(n, len(x))).toarray()
+    B = s.cw_vectors(x).toarray()
     U = spla.splu(sp.csc_matrix(s.K)).solve(B)
     return np.einsum("ij,ij->j", B, U)
 
