@@ -25,6 +25,13 @@ import scipy.sparse.linalg as spla
 from . import banded
 
 
+# ARPACK's convergence test, ||OP y - nu y|| <= TOL |nu| (default: machine precision). 1e-10 cuts
+# the Lanczos steps by ~20 %; measured on EN 50318 against the default the eigenvalues agree to
+# 1e-14 (their error goes as TOL^2) and the M-orthogonality of the modes stays ~1e-9, the level
+# the round-off of the shifted solves sets: far below the FE discretisation error.
+TOL = 1e-10
+
+
 @nb.njit(cache=True)
 def _negative_pivots(U):
     """Number of negative pivots of the LDL^T (no pivoting) of a symmetric band matrix."""
@@ -158,7 +165,7 @@ def _slice(K, M, lo: float, hi: float, k: int) -> tuple[np.ndarray, np.ndarray]:
     op = shift_invert(K, M, sigma)      # one factorisation per shift, reused by every retry
     for _ in range(6):
         nev = min(k + extra, K.shape[0] - 2)
-        w, v = spla.eigsh(K, nev, M, sigma=sigma, which="LM", OPinv=op)
+        w, v = spla.eigsh(K, nev, M, sigma=sigma, which="LM", OPinv=op, tol=TOL)
         keep = (w > lo) & (w <= hi)
         if np.count_nonzero(keep) == k:
             return w[keep], v[:, keep]
