@@ -1,8 +1,9 @@
-"""Symmetric banded matrices: storage, LDL^T factorisation, solves, products and the
-banded part of the inverse (Takahashi recurrences).
+"""Banded matrices: storage, LDL^T factorisation, solves, products and the banded part of the
+inverse (Takahashi recurrences) of symmetric ones; LU with partial pivoting for indefinite ones.
 
 Storage: ``U[i, k] = A[i, i + k]`` for k = 0..p (upper band by rows), p = half-bandwidth.
 The factor is stored the same way: ``L[j, k] = L_{j+k, j}`` (unit lower, k >= 1) and ``d``.
+General (LU) storage: ``A[i, k] = A_{i, i + k - p}`` for k = 0..2p.
 All kernels are serial numba with ``cache=True``.
 """
 from __future__ import annotations
@@ -161,3 +162,83 @@ def dia_matvec2(D1, x1, D2, x2, y):
             y[i] += D1[k, i] * x1[i + k] + D2[k, i] * x2[i + k]
         for i in range(n - k):
             y[i + k] += D1[k, i] * x1[i] + D2[k, i] * x2[i]
+
+
+def to_general(U: np.ndarray) -> np.ndarray:
+    """General band storage ``A[i, k] = A_{i, i + k - p}`` (k = 0..2p) of a symmetric band ``U``."""
+    n, q = U.shape
+    p = q - 1
+    A = np.zeros((n, 2 * p + 1))
+    A[:, p:] = U
+    for k in range(1, p + 1):
+        A[k:, p - k] = U[:-k, k]
+    return A
+
+
+@nb.njit(cache=True)
+def lu_factor(A):
+    """LU with partial (row) pivoting of a general band matrix, ``A[i, k] = A_{i, i + k - p}``
+    (k = 0..2p), as LAPACK's gbtrf: P A = L D V with L unit lower (half-bandwidth p) and V unit
+    upper (the interchanges widen it to 2p). For indefinite matrices such as K - sigma M,
+    where LDL^T without pivoting is unstable.
+
+    Returns (Lm, V, rd, piv, info): multipliers ``Lm[j, m - 1] = L_{j + m, j}`` (m = 1..p),
+    ``V[i, k] = V_{i, i + k}`` (k = 1..2p; column 0 unused), ``rd = 1 / diag(D)``, ``piv[j]``
+    the row swapped with row j at step j, info = 1 + the first zero pivot (0: none). V and
+    1/D rather than U = D V keep a division off the back substitution's critical path."""
+    n, q = A.shape
+    p = (q - 1) // 2
+    W = np.zeros((n, 3 * p + 1))         # W[i, c] = working entry (i, i - p + c)
+    W[:, :q] = A
+    Lm = np.zeros((n, p))
+    rd = np.zeros(n)
+    piv = np.arange(n)
+    info = 0
+    for j in range(n):
+        last = min(n - 1, j + p)
+        end = min(n - 1, j + 2 * p)
+        r_max, a_max = j, abs(W[j, p])
+        for r in range(j + 1, last + 1):
+            a = abs(W[r, j - r + p])
+            if a > a_max:
+                r_max, a_max = r, a
+        piv[j] = r_max
+        if r_max != j:
+            for c in range(j, end + 1):
+                t = W[j, c - j + p]
+                W[j, c - j + p] = W[r_max, c - r_max + p]
+                W[r_max, c - r_max + p] = t
+        if a_max == 0.0:
+            if info == 0:
+                info = j + 1
+            continue
+        rd[j] = 1.0 / W[j, p]
+        for c in range(j + 1, end + 1):
+            W[j, c - j + p] *= rd[j]
+        for r in range(j + 1, last + 1):
+            m = W[r, j - r + p]
+            Lm[j, r - j - 1] = m * rd[j]
+            if m != 0.0:
+                for c in range(j + 1, end + 1):
+                    W[r, c - r + p] -= m * W[j, c - j + p]
+    return Lm, np.ascontiguousarray(W[:, p:]), rd, piv, info
+
+
+@nb.njit(cache=True)
+def lu_solve(Lm, V, rd, piv, x):
+    """x <- A^{-1} x from ``lu_factor``'s factors, in place. Each row's sum runs from the far
+    end of the band inwards, so only its last term waits for the previous row."""
+    n, p = Lm.shape
+    w = V.shape[1] - 1
+    for j in range(n):                  # L: interchange (a no-op when piv[j] == j), eliminate
+        r = piv[j]
+        xj = x[r]
+        x[r] = x[j]
+        x[j] = xj
+        for m in range(1, min(p, n - 1 - j) + 1):
+            x[j + m] -= Lm[j, m - 1] * xj
+    for i in range(n - 1, -1, -1):      # D V
+        s = x[i] * rd[i]
+        for k in range(min(w, n - 1 - i), 0, -1):
+            s -= V[i, k] * x[i + k]
+        x[i] = s

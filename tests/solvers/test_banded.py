@@ -1,4 +1,5 @@
 import numpy as np
+import scipy.linalg as sla
 import scipy.sparse as sp
 
 from solvers import banded
@@ -47,3 +48,66 @@ def test_local_inverse_drops_only_negligible_entries():
     Ainv = np.linalg.inv(A)
     far = np.abs(np.triu(Ainv, W + 1)).max()
     assert far < 1e-12 * np.abs(np.diag(Ainv)).min()
+
+
+def general_band(A, p):
+    n = A.shape[0]
+    G = np.zeros((n, 2 * p + 1))
+    for k in range(-p, p + 1):
+        i = np.arange(max(0, -k), min(n, n - k))
+        G[i, p + k] = A[i, i + k]
+    return G
+
+
+def lu_solve(A, p, b):
+    Lm, V, rd, piv, info = banded.lu_factor(general_band(A, p))
+    assert info == 0
+    x = b.copy()
+    banded.lu_solve(Lm, V, rd, piv, x)
+    return x, piv
+
+
+def test_lu_with_pivoting_matches_lapack_on_a_general_band():
+    """Non-symmetric band with a small diagonal: most steps interchange rows."""
+    rng = np.random.default_rng(1)
+    n, p = 200, 5
+    A = sum(np.diag(rng.normal(size=n - abs(k)), k) for k in range(-p, p + 1))
+    A[np.diag_indices(n)] *= 1e-3
+    b = rng.normal(size=n)
+    x, piv = lu_solve(A, p, b)
+    assert np.count_nonzero(piv != np.arange(n)) > n // 2
+    ab = np.zeros((2 * p + 1, n))                  # LAPACK's (l, u) band layout
+    for k in range(-p, p + 1):
+        ab[p - k, max(0, k):n + min(0, k)] = np.diagonal(A, k)
+    x_ref = sla.solve_banded((p, p), ab, b)
+    # backward-stable LU with partial pivoting: relative error ~ eps * cond(A) (growth small
+    # on random bands); 10x margin
+    tol = 10 * np.finfo(float).eps * np.linalg.cond(A)
+    assert np.abs(x - x_ref).max() < tol * np.abs(x_ref).max()
+
+
+def test_lu_solves_an_indefinite_symmetric_band_that_needs_pivoting():
+    """K - sigma M with sigma between eigenvalues, and a zero diagonal entry: LDL^T without
+    pivoting breaks down there; LU with row interchanges solves it to round-off."""
+    A = random_spd_band(n=80, p=3, seed=2)
+    M = np.diag(np.linspace(1.0, 2.0, 80))
+    lam = sla.eigh(A, M, eigvals_only=True)
+    S = A - 0.5 * (lam[30] + lam[31]) * M
+    S[0, 0] = 0.0
+    U = banded.to_band(sp.csr_matrix(S))
+    G = banded.to_general(U)
+    np.testing.assert_array_equal(G, general_band(S, 3))
+    b = np.linspace(-1.0, 1.0, 80)
+    x, piv = lu_solve(S, 3, b)
+    assert piv[0] != 0
+    # round-off scaled by the condition number, 10x margin
+    tol = 10 * np.finfo(float).eps * np.linalg.cond(S)
+    x_ref = np.linalg.solve(S, b)
+    assert np.abs(x - x_ref).max() < tol * np.abs(x_ref).max()
+
+
+def test_lu_reports_a_singular_matrix():
+    A = random_spd_band(n=20, p=2)
+    A[:, 7] = 0.0
+    *_, info = banded.lu_factor(general_band(A, 2))
+    assert info > 0
