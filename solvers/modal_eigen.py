@@ -61,20 +61,81 @@ def _negative_pivots(U):
     return neg
 
 
-class Inertia:
-    """Eigenvalue counts of the pencil (K, M) from the bands of K and M (built once)."""
+class Pencil:
+    """The pencil (K, M) in band form (built once): eigenvalue counts, the shift-inverted
+    operator of the standard form, and the mode shapes from its eigenvectors."""
 
     def __init__(self, K, M):
         p = max(banded.bandwidth(K), banded.bandwidth(M))
         self.Kb, self.Mb = banded.to_band(K, p), banded.to_band(M, p)
+        L, d = banded.ldl_factor(self.Mb)            # M = C C^T, C = L sqrt(d)
+        sd = np.sqrt(d)
+        C = L * sd[:, None]
+        C[:, 0] = sd
+        self.C = C                                   # C[j, k] = C_{j+k, j}
+        self.D = np.ascontiguousarray(C.T)           # by diagonals, for the vectorised products
 
-    def __call__(self, lam: float) -> int:
+    def count(self, lam: float) -> int:
+        """Number of eigenvalues below ``lam`` (Sylvester: negative pivots of K - lam M)."""
         return int(_negative_pivots(self.Kb - lam * self.Mb))
+
+    def shift_invert(self, sigma: float) -> spla.LinearOperator:
+        """OP = C^T (K - sigma M)^-1 C, whose eigenvalues are 1 / (lambda - sigma)."""
+        Lm, V, rd, piv, info = banded.lu_factor(banded.to_general(self.Kb - sigma * self.Mb))
+        if info != 0:
+            raise np.linalg.LinAlgError(f"K - sigma M singular at sigma = {sigma:.6g} (pivot {info})")
+        D = self.D
+        n = D.shape[1]
+        t = np.empty(n)
+
+        def apply(x):
+            y = np.empty(n)
+            _apply(D, Lm, V, rd, piv, x.reshape(-1), y, t)
+            return y
+
+        return spla.LinearOperator((n, n), matvec=apply, dtype=float)
+
+    def modes(self, Y: np.ndarray) -> np.ndarray:
+        """phi = C^-T y for each column (in place on a C-ordered copy)."""
+        X = np.ascontiguousarray(Y)
+        _back_substitute(self.C, X)
+        return X
+
+
+@nb.njit(cache=True)
+def _apply(D, Lm, V, rd, piv, x, y, t):
+    """y = C^T A^-1 C x: one call per Lanczos step (D[k, i] = C_{i+k, i}, A = LU factors)."""
+    q, n = D.shape
+    for i in range(n):
+        t[i] = D[0, i] * x[i]
+    for k in range(1, q):
+        for i in range(n - k):
+            t[i + k] += D[k, i] * x[i]
+    banded.lu_solve(Lm, V, rd, piv, t)
+    for i in range(n):
+        y[i] = D[0, i] * t[i]
+    for k in range(1, q):
+        for i in range(n - k):
+            y[i] += D[k, i] * t[i + k]
+
+
+@nb.njit(cache=True)
+def _back_substitute(C, X):
+    """X <- C^-T X, C lower band (C[j, k] = C_{j+k, j})."""
+    n, q = C.shape
+    for j in range(n - 1, -1, -1):
+        for k in range(1, min(q - 1, n - 1 - j) + 1):
+            c = C[j, k]
+            for m in range(X.shape[1]):
+                X[j, m] -= c * X[j + k, m]
+        r = 1.0 / C[j, 0]
+        for m in range(X.shape[1]):
+            X[j, m] *= r
 
 
 def count_below(K: sp.spmatrix, M: sp.spmatrix, lam: float) -> int:
     """Number of eigenvalues w^2 < lam."""
-    return Inertia(K, M)(lam)
+    return Pencil(K, M).count(lam)
 
 
 def _bound_for_count(count, target: int, lo: float, n_lo: int, slack: int) -> tuple[float, int]:
@@ -97,25 +158,6 @@ def _bound_for_count(count, target: int, lo: float, n_lo: int, slack: int) -> tu
         else:
             f_lo, n_lo = f_mid, n_mid
     return f_hi**2, n_hi
-
-
-def shift_invert(K, M, sigma: float) -> spla.LinearOperator:
-    """(K - sigma M)^-1 by banded LU with partial pivoting (LAPACK gbtrf/gbtrs): the catenary
-    is banded (half-bandwidth ~5), where this solve is ~10x cheaper than SuperLU's."""
-    A = sp.coo_matrix(K - sigma * M)
-    n = A.shape[0]
-    p = int(np.max(np.abs(A.row - A.col))) if A.nnz else 0
-    ab = np.zeros((3 * p + 1, n))
-    np.add.at(ab, (2 * p + A.row - A.col, A.col), A.data)
-    lu, piv, info = sla.lapack.dgbtrf(ab, p, p)
-    if info != 0:
-        raise np.linalg.LinAlgError(f"K - sigma M singular at sigma = {sigma:.6g} (gbtrf info {info})")
-
-    def solve(x):
-        y, inf = sla.lapack.dgbtrs(lu, p, p, np.asarray(x, float).ravel(), piv)
-        return y
-
-    return spla.LinearOperator((n, n), matvec=solve, dtype=float)
 
 
 def _openblas_threads():
@@ -158,19 +200,21 @@ def single_thread_blas():
             put(n)
 
 
-def _slice(K, M, lo: float, hi: float, k: int) -> tuple[np.ndarray, np.ndarray]:
-    """The k eigenpairs in (lo, hi]."""
+def _slice(pencil: Pencil, lo: float, hi: float, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """The k eigenpairs in (lo, hi], ascending; eigenvectors of the standard form (``Pencil.modes``)."""
     sigma = (0.5 * (np.sqrt(lo) + np.sqrt(hi)))**2
+    op = pencil.shift_invert(sigma)      # one factorisation per shift, reused by every retry
+    n = op.shape[0]
     extra = max(10, k // 3)
-    op = shift_invert(K, M, sigma)      # one factorisation per shift, reused by every retry
     for _ in range(6):
-        nev = min(k + extra, K.shape[0] - 2)
-        w, v = spla.eigsh(K, nev, M, sigma=sigma, which="LM", OPinv=op, tol=TOL)
-        keep = (w > lo) & (w <= hi)
-        if np.count_nonzero(keep) == k:
-            return w[keep], v[:, keep]
+        nu, y = spla.eigsh(op, min(k + extra, n - 2), which="LM", tol=TOL)
+        w = sigma + 1.0 / nu
+        keep = np.flatnonzero((w > lo) & (w <= hi))
+        if keep.size == k:
+            keep = keep[np.argsort(w[keep])]
+            return w[keep], y[:, keep]
         extra *= 2
-    raise RuntimeError(f"eigsh found {np.count_nonzero(keep)} of the {k} eigenvalues in ({lo:.4g}, {hi:.4g}]")
+    raise RuntimeError(f"eigsh found {keep.size} of the {k} eigenvalues in ({lo:.4g}, {hi:.4g}]")
 
 
 def lowest_modes(K: sp.spmatrix, M: sp.spmatrix, n_modes: int | None = None,
@@ -185,7 +229,8 @@ def lowest_modes(K: sp.spmatrix, M: sp.spmatrix, n_modes: int | None = None,
         raise ValueError("give the number of modes or a cut-off frequency")
     N = n if n_modes is None else min(int(n_modes), n)
     lam_c = np.inf if cutoff_hz is None else (2 * np.pi * cutoff_hz)**2
-    count = Inertia(K, M)
+    pencil = Pencil(K, M)
+    count = pencil.count
     if np.isfinite(lam_c):
         N = min(N, count(lam_c))
     if N == 0:
@@ -202,13 +247,11 @@ def lowest_modes(K: sp.spmatrix, M: sp.spmatrix, n_modes: int | None = None,
                     hi, n_hi = lam_c, N
                 else:
                     hi, n_hi = _bound_for_count(count, target, lo, n_lo, max(2, slice_size // 4))
-                w, v = _slice(K, M, lo, hi, n_hi - n_lo)
+                w, v = _slice(pencil, lo, hi, n_hi - n_lo)
                 ws.append(w)
                 vs.append(v)
                 lo, n_lo = hi, n_hi
-        w = np.concatenate(ws)
-        v = np.hstack(vs)
-        order = np.argsort(w)
-        w, v = w[order][:N], v[:, order][:, :N]
+        w = np.concatenate(ws)[:N]                   # slices ascending and disjoint: sorted
+        v = pencil.modes(np.hstack(vs)[:, :N])
     v = v / np.sqrt(np.einsum("ij,ij->j", v, M @ v))
     return w, v
