@@ -1,4 +1,4 @@
-"""Lowest modes of K phi = w^2 M phi for large banded K, M (sparse shift-invert, sliced).
+"""Lowest modes of K phi = w^2 M phi for large banded K, M (shift-invert Lanczos, sliced).
 
 A single shift-invert Lanczos run for ~2000 modes needs ~4000 Lanczos vectors, whose
 orthogonalisation costs more than a dense solve. The spectrum is therefore cut into slices
@@ -6,10 +6,20 @@ of ~``slice_size`` eigenvalues (ARPACK's cost grows about quadratically with the
 shift's factorisation is cheap on a band: 20 is the fastest measured on EN 50318, 5.3 s vs
 11.5 s for 100): the number of eigenvalues below a shift s is the number of
 negative pivots of K - s M (Sylvester's law of inertia, a banded LDL^T costing milliseconds),
-so slice bounds are placed by bisection on that count, each slice is solved by ``eigsh`` in
-shift-invert mode about its middle, and the count of the eigenvalues it returns inside its
-bounds is checked against the inertia: no mode is missed or found twice.
-Small problems go to a dense ``eigh``.
+so slice bounds are placed by bisection on that count, and the count of the eigenvalues a
+slice returns inside its bounds is checked against the inertia: no mode is missed or found
+twice.
+
+Each slice (lo, hi] is a standard symmetric problem: with M = C C^T (banded Cholesky) its
+eigenvalues are the largest |nu| of OP = C^T (K - sigma M)^-1 C, lambda = sigma + 1/nu, and the
+modes are phi = C^-T y. So ARPACK (``eigsh``, mode 1) needs neither M products nor M-inner
+products, and each Lanczos step is one numba call: two band products and a band LU solve with
+partial pivoting (K - sigma M is indefinite). The shift is the middle of the slice in lambda,
+so the slice is exactly the k eigenvalues nearest to it and ARPACK is asked for k + 1 (each
+extra one costs Lanczos steps: the EN 50318 slices, 4791 DOFs and 1459 modes to 80 Hz, take
+~2.2 s for k + 1, 2.6 s for k + 5 and 3.5 s for the k + 10 of a shift in the middle in
+frequency; the generalised form with LAPACK solves took 4.7 s). Small problems go to a dense
+``eigh``.
 """
 from __future__ import annotations
 
@@ -202,10 +212,10 @@ def single_thread_blas():
 
 def _slice(pencil: Pencil, lo: float, hi: float, k: int) -> tuple[np.ndarray, np.ndarray]:
     """The k eigenpairs in (lo, hi], ascending; eigenvectors of the standard form (``Pencil.modes``)."""
-    sigma = (0.5 * (np.sqrt(lo) + np.sqrt(hi)))**2
+    sigma = 0.5 * (lo + hi)      # the slice is then exactly the k eigenvalues nearest sigma
     op = pencil.shift_invert(sigma)      # one factorisation per shift, reused by every retry
     n = op.shape[0]
-    extra = max(10, k // 3)
+    extra = 1
     for _ in range(6):
         nu, y = spla.eigsh(op, min(k + extra, n - 2), which="LM", tol=TOL)
         w = sigma + 1.0 / nu
@@ -213,7 +223,7 @@ def _slice(pencil: Pencil, lo: float, hi: float, k: int) -> tuple[np.ndarray, np
         if keep.size == k:
             keep = keep[np.argsort(w[keep])]
             return w[keep], y[:, keep]
-        extra *= 2
+        extra *= 4
     raise RuntimeError(f"eigsh found {keep.size} of the {k} eigenvalues in ({lo:.4g}, {hi:.4g}]")
 
 
