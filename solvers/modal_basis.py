@@ -22,6 +22,7 @@ import time
 from dataclasses import dataclass, fields
 from pathlib import Path
 
+import numba as nb
 import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
@@ -87,17 +88,38 @@ def _unit_columns(n: int, dofs: np.ndarray, sign: float = 1.0) -> sp.csr_matrix:
     return sp.coo_matrix((np.full(ok.size, sign), (dofs[ok], ok)), shape=(n, dofs.size)).tocsr()
 
 
-def residual_modes(K, M, Kinv_B: np.ndarray, B: np.ndarray, w2: np.ndarray, V: np.ndarray):
-    """Ritz vectors of the static residual of the loads B (modal truncation augmentation).
+def residual_modes(K, M, Kinv_B: np.ndarray, B, w2: np.ndarray, V: np.ndarray):
+    """Ritz vectors of the static residual of the loads B (dense or sparse; modal truncation
+    augmentation).
 
     Y = K^-1 B - V W^-2 V^T B is K- and M-orthogonal to the modes V; the Ritz vectors of span(Y)
     extend the basis so that it holds the static response to B exactly, and unlike a static
     correction they keep their inertia (the stiff dropper dynamics, ~100-120 Hz here)."""
-    Y = Kinv_B - V @ ((V.T @ B) / w2[:, None])
+    Y = Kinv_B - V @ ((B.T @ V).T / w2[:, None])
     Y -= V @ (V.T @ (M @ Y))   # M-orthogonal to the modes to round-off, not only to their accuracy
     wy, Z = sla.eigh(Y.T @ (K @ Y), Y.T @ (M @ Y))
     Vy = Y @ Z
     return wy, Vy / np.sqrt(np.einsum("ij,ij->j", Vy, M @ Vy))
+
+
+@nb.njit(cache=True)
+def _element_blocks(Z, dofs, rows, phi, iw):
+    """R_e[e] = (K^-1 - Phi W^-2 Phi^T) on element e's DOFs ``dofs[e]`` (-1: fixed, zero row and
+    column), from the band Z of K^-1 (Z[i, k] = (K^-1)[i, i + k]) and rows ``rows[e]`` of phi."""
+    ne = dofs.shape[0]
+    R = np.zeros((ne, 4, 4))
+    for e in range(ne):
+        for a in range(4):
+            for b in range(a, 4):
+                i, j = dofs[e, a], dofs[e, b]
+                if i < 0 or j < 0:
+                    continue
+                ra, rb = rows[e, a], rows[e, b]
+                s = 0.0
+                for m in range(iw.size):
+                    s += phi[ra, m] * phi[rb, m] * iw[m]
+                R[e, a, b] = R[e, b, a] = Z[min(i, j), abs(j - i)] - s
+    return R
 
 
 def compute(s: Structure, modes: int | None, cutoff_hz: float | None, eig=None,
@@ -121,52 +143,42 @@ def compute(s: Structure, modes: int | None, cutoff_hz: float | None, eig=None,
     cols = sp.hstack([B_d, E_s]).toarray()
     X = spla.splu(Kc).solve(cols) if cols.shape[1] else np.zeros((n, 0))
     Xd, Xs = X[:, :nd], X[:, nd:]
-    if dropper_modes and nd and w2.size < n - nd:
-        wy, Vy = residual_modes(s.K, s.M, Xd, B_d.toarray(), w2, V)
-        w2 = np.concatenate([w2, wy])
-        V = np.hstack([V, Vy])
-        order = np.argsort(w2)
-        w2, V = w2[order], V[:, order]
-    damping = s.alpha + s.beta * w2
-    Ud = np.ascontiguousarray(B_d.T @ V)
-    Uc = np.ascontiguousarray(s.damp_B.T @ V)
     # contact-wire DOFs in node order
     cw_dofs = np.concatenate([s.cw_w[s.cw_w >= 0], s.cw_t[s.cw_t >= 0]])
     cw_dofs = np.sort(cw_dofs)
+
+    def read(V):
+        """What the time stepping reads of mode shapes V: dropper extensions, discrete dampers,
+        contact wire, supports (the n-row shapes themselves are not kept)."""
+        return B_d.T @ V, s.damp_B.T @ V, V[cw_dofs], E_s.T @ V
+
+    parts = [read(V)]
+    if dropper_modes and nd and w2.size < n - nd:
+        wy, Vy = residual_modes(s.K, s.M, Xd, B_d, w2, V)
+        w2 = np.concatenate([w2, wy])
+        parts.append(read(Vy))
+    order = np.argsort(w2, kind="stable")
+    w2 = w2[order]
+    Ud, Uc, phi_cw, phi_s = (np.ascontiguousarray(np.hstack(p)[:, order]) for p in zip(*parts))
+    damping = s.alpha + s.beta * w2
     row_of = -np.ones(n, int)
     row_of[cw_dofs] = np.arange(cw_dofs.size)
     cw_rows = np.stack([np.where(s.cw_w >= 0, row_of[np.maximum(s.cw_w, 0)], -1),
                         np.where(s.cw_t >= 0, row_of[np.maximum(s.cw_t, 0)], -1)], axis=1)
-    phi_cw = V[cw_dofs]
-    psi_d = Ud
-    phi_s = (E_s.T @ V)
     # residual flexibility
     iw = 1.0 / w2
-    R_dc = Xd[cw_dofs].T - (psi_d * iw) @ phi_cw.T
-    R_dd = B_d.T @ Xd - (psi_d * iw) @ psi_d.T
+    R_dc = Xd[cw_dofs].T - (Ud * iw) @ phi_cw.T
+    R_dd = B_d.T @ Xd - (Ud * iw) @ Ud.T
     R_sc = Xs[cw_dofs].T - (phi_s * iw) @ phi_cw.T
-    R_sd = E_s.T @ Xd - (phi_s * iw) @ psi_d.T
+    R_sd = E_s.T @ Xd - (phi_s * iw) @ Ud.T
     # element blocks: K^{-1} within the band of K is exact from the Takahashi recurrences
     p = banded.bandwidth(Kc)
     Lf, df = banded.ldl_factor(banded.to_band(Kc, p))
     Z = banded.band_inverse(Lf, df, p)
-    ne = s.cw_x.size - 1
-    R_e = np.zeros((ne, 4, 4))
-    for e in range(ne):
-        dofs = np.array([s.cw_w[e], s.cw_t[e], s.cw_w[e + 1], s.cw_t[e + 1]])
-        rows = np.array([cw_rows[e, 0], cw_rows[e, 1], cw_rows[e + 1, 0], cw_rows[e + 1, 1]])
-        for a in range(4):
-            for b in range(4):
-                if dofs[a] < 0 or dofs[b] < 0:
-                    continue
-                i, j = sorted((dofs[a], dofs[b]))
-                R_e[e, a, b] = Z[i, j - i]
-        ok = rows >= 0
-        ph = phi_cw[rows[ok]]
-        R_e[e][np.ix_(ok, ok)] -= (ph * iw) @ ph.T
+    dofs = np.concatenate([np.stack([s.cw_w[:-1], s.cw_t[:-1]], 1), np.stack([s.cw_w[1:], s.cw_t[1:]], 1)], 1)
+    R_e = _element_blocks(Z, dofs, np.concatenate([cw_rows[:-1], cw_rows[1:]], 1), phi_cw, iw)
     return ModalBasis(omega2=w2, damping=damping, Ud=Ud, Uc=Uc, damp_s=np.asarray(s.damp_s, float), cw_rows=cw_rows,
-                      phi_cw=np.ascontiguousarray(phi_cw), phi_s=np.ascontiguousarray(phi_s),
-                      R_e=R_e, R_dc=R_dc, R_dd=R_dd, R_sc=R_sc, R_sd=R_sd,
+                      phi_cw=phi_cw, phi_s=phi_s, R_e=R_e, R_dc=R_dc, R_dd=R_dd, R_sc=R_sc, R_sd=R_sd,
                       analysis_s=time.perf_counter() - t0)
 
 
