@@ -29,7 +29,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from . import banded
-from .modal_eigen import lowest_modes
+from .modal_eigen import lowest_modes, single_thread_blas
 from .modal_structure import Structure
 
 FORMAT = 3   # bump when the content of the cache files changes
@@ -122,10 +122,13 @@ def _element_blocks(Z, dofs, rows, phi, iw):
     return R
 
 
+@single_thread_blas()
 def compute(s: Structure, modes: int | None, cutoff_hz: float | None, eig=None,
             dropper_modes: bool = True) -> ModalBasis:
     """``eig``: (w^2, modes) already computed for a larger selection, truncated here;
-    ``dropper_modes``: add the residual modes of the dropper forces (``residual_modes``)."""
+    ``dropper_modes``: add the residual modes of the dropper forces (``residual_modes``).
+    One BLAS thread: the products here are a few GFlop at most, and on the shared box a second
+    thread made the residual modes 3x slower (0.5 s vs 0.17 s)."""
     t0 = time.perf_counter()
     n = s.K.shape[0]
     if eig is None:

@@ -106,9 +106,9 @@ class Pencil:
         return spla.LinearOperator((n, n), matvec=apply, dtype=float)
 
     def modes(self, Y: np.ndarray) -> np.ndarray:
-        """phi = C^-T y for each column (in place on a C-ordered copy)."""
-        X = np.ascontiguousarray(Y)
-        _back_substitute(self.C, X)
+        """phi = C^-T y for each column of Y, as a C-ordered array."""
+        X = np.empty(Y.shape)
+        _back_substitute(self.C, Y, X)
         return X
 
 
@@ -130,10 +130,13 @@ def _apply(D, Lm, V, rd, piv, x, y, t):
 
 
 @nb.njit(cache=True)
-def _back_substitute(C, X):
-    """X <- C^-T X, C lower band (C[j, k] = C_{j+k, j})."""
+def _back_substitute(C, Y, X):
+    """X = C^-T Y, C lower band (C[j, k] = C_{j+k, j}). Row by row, so that a column-ordered Y
+    (ARPACK's) is read through a few cache lines per column: transposed on the way."""
     n, q = C.shape
     for j in range(n - 1, -1, -1):
+        for m in range(X.shape[1]):
+            X[j, m] = Y[j, m]
         for k in range(1, min(q - 1, n - 1 - j) + 1):
             c = C[j, k]
             for m in range(X.shape[1]):
@@ -263,5 +266,5 @@ def lowest_modes(K: sp.spmatrix, M: sp.spmatrix, n_modes: int | None = None,
                 lo, n_lo = hi, n_hi
         w = np.concatenate(ws)[:N]                   # slices ascending and disjoint: sorted
         v = pencil.modes(np.hstack(vs)[:, :N])
-    v = v / np.sqrt(np.einsum("ij,ij->j", v, M @ v))
+    v /= np.sqrt(np.einsum("ij,ij->j", v, M @ v))
     return w, v
