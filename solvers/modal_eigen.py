@@ -40,6 +40,8 @@ from . import banded
 # 1e-14 (their error goes as TOL^2) and the M-orthogonality of the modes stays ~1e-9, the level
 # the round-off of the shifted solves sets: far below the FE discretisation error.
 TOL = 1e-10
+GAP = 1e-4       # relative clearance of a slice bound from the nearest eigenvalue
+MAXITER = 50     # ARPACK restarts before a slice is retried with more eigenvalues (median 4)
 
 
 @nb.njit(cache=True)
@@ -170,7 +172,16 @@ def _bound_for_count(count, target: int, lo: float, n_lo: int, slack: int) -> tu
             f_hi, n_hi = f_mid, n_mid
         else:
             f_lo, n_lo = f_mid, n_mid
-    return f_hi**2, n_hi
+    # clear of eigenvalues by GAP: a bound inside a tight cluster (the spans repeat: EN 50318 has
+    # clusters 1e-8 wide) splits it between two slices, whose vectors are then orthogonal only
+    # to ~ TOL * slice width / cluster width (EN 50318 in 16-mode slices: 2e-7, on main too)
+    lam = f_hi**2
+    for _ in range(10):
+        below, above = count(lam * (1 - GAP)), count(lam * (1 + GAP))
+        if below == above:
+            return lam, above
+        lam *= 1 + 3 * GAP
+    return lam, count(lam)
 
 
 def _openblas_threads():
@@ -218,9 +229,16 @@ def _slice(pencil: Pencil, lo: float, hi: float, k: int) -> tuple[np.ndarray, np
     sigma = 0.5 * (lo + hi)      # the slice is then exactly the k eigenvalues nearest sigma
     op = pencil.shift_invert(sigma)      # one factorisation per shift, reused by every retry
     n = op.shape[0]
-    extra = 1
+    v0 = np.random.default_rng(0).uniform(-1.0, 1.0, n)     # reproducible modes
+    extra, keep = 1, np.zeros(0, int)
     for _ in range(6):
-        nu, y = spla.eigsh(op, min(k + extra, n - 2), which="LM", tol=TOL)
+        try:
+            nu, y = spla.eigsh(op, min(k + extra, n - 2), which="LM", tol=TOL, maxiter=MAXITER, v0=v0)
+        except spla.ArpackNoConvergence:
+            # a tight cluster across the edge of the wanted set stalls the restarts (a
+            # thousand, seen with 12-mode slices): move the edge
+            extra *= 4
+            continue
         w = sigma + 1.0 / nu
         keep = np.flatnonzero((w > lo) & (w <= hi))
         if keep.size == k:
