@@ -3,12 +3,13 @@
 A single shift-invert Lanczos run for ~2000 modes needs ~4000 Lanczos vectors, whose
 orthogonalisation costs more than a dense solve. The spectrum is therefore cut into slices
 of ~``slice_size`` eigenvalues (ARPACK's cost grows about quadratically with the slice, the
-shift's factorisation is cheap on a band: 20 is the fastest measured on EN 50318, 5.3 s vs
-11.5 s for 100): the number of eigenvalues below a shift s is the number of
-negative pivots of K - s M (Sylvester's law of inertia, a banded LDL^T costing milliseconds),
-so slice bounds are placed by bisection on that count, and the count of the eigenvalues a
-slice returns inside its bounds is checked against the inertia: no mode is missed or found
-twice.
+shift's factorisation is cheap on a band: on EN 50318 100 took twice as long as 20, and 12 to
+24 cost about the same): the number of eigenvalues below a shift s is the number of negative
+pivots of K - s M (Sylvester's law of inertia, a banded LDL^T costing ~0.2 ms), so slice bounds
+are placed by bisection on that count, clear of eigenvalues (a bound inside one of the tight
+clusters of the repeated spans would split it between two slices), and the count of the
+eigenvalues a slice returns inside its bounds is checked against the inertia: no mode is missed
+or found twice.
 
 Each slice (lo, hi] is a standard symmetric problem: with M = C C^T (banded Cholesky) its
 eigenvalues are the largest |nu| of OP = C^T (K - sigma M)^-1 C, lambda = sigma + 1/nu, and the
@@ -16,10 +17,10 @@ modes are phi = C^-T y. So ARPACK (``eigsh``, mode 1) needs neither M products n
 products, and each Lanczos step is one numba call: two band products and a band LU solve with
 partial pivoting (K - sigma M is indefinite). The shift is the middle of the slice in lambda,
 so the slice is exactly the k eigenvalues nearest to it and ARPACK is asked for k + 1 (each
-extra one costs Lanczos steps: the EN 50318 slices, 4791 DOFs and 1459 modes to 80 Hz, take
-~2.2 s for k + 1, 2.6 s for k + 5 and 3.5 s for the k + 10 of a shift in the middle in
-frequency; the generalised form with LAPACK solves took 4.7 s). Small problems go to a dense
-``eigh``.
+extra one costs Lanczos steps: the k + 10 about the middle in frequency of the generalised form
+took 1.5x as long). On EN 50318 (4791 DOFs, 1459 modes to 80 Hz) this is 2.6x faster than
+the generalised shift-invert form with LAPACK band solves and a machine-precision tolerance.
+Small problems go to a dense ``eigh``.
 """
 from __future__ import annotations
 
@@ -215,8 +216,9 @@ def _openblas_threads():
 
 @contextmanager
 def single_thread_blas():
-    """ARPACK's work is BLAS-2 on vectors of a few thousand entries: extra BLAS threads buy
-    nothing and, on a busy machine, cost 3x (measured on the 2-core box: 27 s vs 7.8 s)."""
+    """ARPACK's work is BLAS-2 on vectors of a few thousand entries, the modal basis's products
+    after it a few GFlop: extra BLAS threads buy little and, on a busy machine, cost 3x
+    (measured on the 2-core box: ARPACK 27 s vs 7.8 s, residual modes 0.5 s vs 0.17 s)."""
     handles = _openblas_threads()
     for put, _ in handles:
         put(1)
