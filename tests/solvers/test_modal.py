@@ -85,12 +85,18 @@ def test_convergence_with_cutoff(small_fe):
     assert err["static"][2] < 0.01 and err["static+dropper"][2] < 0.01
 
 
-def test_sliced_eigensolver_matches_dense():
+@pytest.mark.parametrize("slice_size", [40, 7])
+def test_sliced_eigensolver_matches_dense(slice_size):
+    """Same modes as a dense solve, none missed or doubled, with few slices and with ~45 (whose
+    bounds must keep clear of the clusters)."""
     m, _ = fe.built(SMALL, 0.5)
     w_d, v_d = modal_eigen.lowest_modes(m.K, m.M, cutoff_hz=120)
-    w_s, v_s = modal_eigen.lowest_modes(m.K, m.M, cutoff_hz=120, slice_size=40, dense_below=10)
+    w_s, v_s = modal_eigen.lowest_modes(m.K, m.M, cutoff_hz=120, slice_size=slice_size, dense_below=10)
     assert w_s.size == w_d.size == modal_eigen.count_below(m.K, m.M, (2 * np.pi * 120)**2)
     np.testing.assert_allclose(w_s, w_d, rtol=1e-9)          # both to round-off of the pencil
+    # a doubled mode (and a missed one in its place) would break M-orthonormality at O(1); the
+    # vectors' error is ~ TOL * slice width / GAP (1e-11 * 0.1 / 1e-4 = 1e-8) across slice bounds
+    # and round-off within a slice (measured: 3e-12)
     np.testing.assert_allclose(v_s.T @ (m.M @ v_s), np.eye(w_s.size), atol=1e-8)   # M-orthonormal
     np.testing.assert_allclose(v_s.T @ (m.K @ v_s), np.diag(w_s), atol=1e-6 * w_s.max())
 
