@@ -49,31 +49,30 @@ MAXITER = 50     # ARPACK restarts before a slice is retried with more eigenvalu
 
 
 @nb.njit(cache=True)
-def _negative_pivots(U):
-    """Number of negative pivots of the LDL^T (no pivoting) of a symmetric band matrix."""
-    n, q = U.shape
+def _negative_pivots(Kb, Mb, lam):
+    """Number of negative pivots of the LDL^T (no pivoting) of K - lam M, from the upper bands
+    of K and M; right-looking, each pivot updating the p x p window below it."""
+    n, q = Kb.shape
     p = q - 1
-    L = np.zeros((n, q))
-    d = np.zeros(n)
-    neg = 0
+    W = Kb - lam * Mb                    # W[i, k] = working (K - lam M)[i, i + k]
     scale = 0.0
     for i in range(n):
-        scale = max(scale, abs(U[i, 0]))
+        scale = max(scale, abs(W[i, 0]))
+    l = np.empty(q)
+    neg = 0
     for j in range(n):
-        s = U[j, 0]
-        for k in range(max(0, j - p), j):
-            lj = L[k, j - k]
-            s -= lj * lj * d[k]
-        if abs(s) < 1e-14 * scale:      # exactly singular shift: nudge (caller avoids eigenvalues)
-            s = -1e-14 * scale
-        d[j] = s
-        if s < 0.0:
+        d = W[j, 0]
+        if abs(d) < 1e-14 * scale:      # exactly singular shift: nudge (caller avoids eigenvalues)
+            d = -1e-14 * scale
+        if d < 0.0:
             neg += 1
-        for i in range(j + 1, min(n, j + p + 1)):
-            s2 = U[j, i - j]
-            for k in range(max(0, i - p), j):
-                s2 -= L[k, i - k] * L[k, j - k] * d[k]
-            L[j, i - j] = s2 / d[j]
+        m = min(p, n - 1 - j)
+        for a in range(1, m + 1):
+            l[a] = W[j, a] / d
+        for a in range(1, m + 1):
+            la = l[a] * d
+            for b in range(a, m + 1):
+                W[j + a, b - a] -= la * l[b]
     return neg
 
 
@@ -93,7 +92,7 @@ class Pencil:
 
     def count(self, lam: float) -> int:
         """Number of eigenvalues below ``lam`` (Sylvester: negative pivots of K - lam M)."""
-        return int(_negative_pivots(self.Kb - lam * self.Mb))
+        return int(_negative_pivots(self.Kb, self.Mb, lam))
 
     def shift_invert(self, sigma: float) -> spla.LinearOperator:
         """OP = C^T (K - sigma M)^-1 C, whose eigenvalues are 1 / (lambda - sigma)."""
@@ -158,33 +157,41 @@ def count_below(K: sp.spmatrix, M: sp.spmatrix, lam: float) -> int:
 
 
 def _bound_for_count(count, target: int, lo: float, n_lo: int, slack: int) -> tuple[float, int]:
-    """A shift hi > lo with target <= count(hi) <= target + slack: a guess from the mode
-    density below lo (counts grow about linearly with frequency), then bisection in frequency."""
-    f_lo = np.sqrt(max(lo, 0.0))
-    f_hi = f_lo * target / n_lo * 1.02 if n_lo > 0 else 1.0
-    n_hi = count(f_hi**2)
-    while n_hi < target:
-        f_lo, n_lo = f_hi, n_hi
-        f_hi *= 1.5
-        n_hi = count(f_hi**2)
+    """A shift hi > lo with target <= count(hi) <= target + slack, clear of eigenvalues: the
+    count grows about linearly with frequency, so regula falsi in frequency (bisection where it
+    stalls) aiming at the middle of the range; ~2 counts per slice."""
+    aim = target + 0.5 * slack
+    f_a, n_a = np.sqrt(max(lo, 0.0)), n_lo          # count(f_a^2) < target
+    f_b = n_b = None                                 # count(f_b^2) > target + slack
+    f = f_a * aim / n_a if n_a > 0 else 1.0
     for _ in range(60):
-        if n_hi <= target + slack:
+        n_f = count(f**2)
+        if target <= n_f <= target + slack:
             break
-        f_mid = 0.5 * (f_lo + f_hi)
-        n_mid = count(f_mid**2)
-        if n_mid >= target:
-            f_hi, n_hi = f_mid, n_mid
+        if f_b is not None and f_b - f_a < GAP * f_b:    # a cluster across the range: take it whole
+            f = f_b
+            break
+        if n_f < target:
+            f_a, n_a = f, n_f
         else:
-            f_lo, n_lo = f_mid, n_mid
+            f_b, n_b = f, n_f
+        if f_b is None:
+            f = f_a * aim / n_a if n_a > 0 else 2.0 * f_a
+        else:
+            f = f_a + (aim - n_a) / (n_b - n_a) * (f_b - f_a)
+            if not f_a + 0.05 * (f_b - f_a) < f < f_b - 0.05 * (f_b - f_a):
+                f = 0.5 * (f_a + f_b)
     # clear of eigenvalues by GAP: a bound inside a tight cluster (the spans repeat: EN 50318 has
     # clusters 1e-8 wide) splits it between two slices, whose vectors are then orthogonal only
     # to ~ TOL * slice width / cluster width (EN 50318 in 16-mode slices: 2e-7, on main too)
-    lam = f_hi**2
-    for _ in range(10):
-        below, above = count(lam * (1 - GAP)), count(lam * (1 + GAP))
+    lam = f**2
+    below = count(lam * (1 - GAP))
+    for _ in range(20):
+        above = count(lam * (1 + GAP))
         if below == above:
             return lam, above
-        lam *= 1 + 3 * GAP
+        lam *= (1 + GAP) / (1 - GAP)        # the next window starts where this one ended
+        below = above
     return lam, count(lam)
 
 
