@@ -36,13 +36,13 @@ import scipy.sparse.linalg as spla
 from . import banded
 
 
-# ARPACK's convergence test, ||OP y - nu y|| <= TOL |nu| (default: machine precision, ~15 %
-# more Lanczos steps). The eigenvalues' error goes as TOL^2: they agree with the default's to
-# 1e-13. The vectors' error goes as TOL: within a slice it only turns near-equal modes into one
-# another (a slice's Ritz vectors are orthonormal to round-off), across a slice bound it is
-# ~ TOL * slice width / GAP. Measured M-orthogonality, EN 50318 / datong-xian-like: 1.3e-11 /
-# 1.2e-11 (main, machine precision: 4e-10 / 6e-12; TOL 1e-10: 5e-10 / 4e-11 for 1 % less time),
-# and sigma at 300 km/h as main's to 1e-11 N (forces to 1e-8 N): far below what matters.
+# ARPACK's convergence test, ||OP y - nu y|| <= TOL |nu| (default: machine precision, 10-15 %
+# more Lanczos steps). The eigenvalues' error goes as TOL^2: they are the default's to round-off
+# (both within 7e-13 of main's). The vectors' error goes as TOL: within a slice it only turns
+# near-equal modes into one another (a slice's Ritz vectors are orthonormal to round-off), across
+# a slice bound it is ~ TOL * slice width / GAP. Measured M-orthogonality, EN 50318 /
+# datong-xian-like: 3e-11 / 5e-11 (default 2e-13 / 6e-13, main 4e-10 / 6e-12, TOL 1e-10 1e-9 /
+# 6e-11), and sigma at 300 km/h main's to 3e-11 N (forces to 1e-8 N): far below what matters.
 TOL = 1e-11
 GAP = 1e-4       # relative clearance of a slice bound from the nearest eigenvalue
 MAXITER = 50     # ARPACK restarts before a slice is retried with more eigenvalues (median 4)
