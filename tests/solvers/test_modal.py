@@ -101,6 +101,29 @@ def test_sliced_eigensolver_matches_dense(slice_size):
     np.testing.assert_allclose(v_s.T @ (m.K @ v_s), np.diag(w_s), atol=1e-6 * w_s.max())
 
 
+def test_stalled_slices_are_retried_with_more_eigenvalues(monkeypatch):
+    """ARPACK cut off after 2 restarts: most slices fail first and are solved again asking for
+    more eigenvalues; the modes are still the dense ones (tolerances as above)."""
+    m, _ = fe.built(SMALL, 0.5)
+    w_d, _ = modal_eigen.lowest_modes(m.K, m.M, cutoff_hz=120)
+    stalls = []
+    eigsh = spla.eigsh
+
+    def counting(*args, **kw):
+        try:
+            return eigsh(*args, **kw)
+        except spla.ArpackNoConvergence:
+            stalls.append(args[1])
+            raise
+
+    monkeypatch.setattr(modal_eigen, "MAXITER", 2)
+    monkeypatch.setattr(spla, "eigsh", counting)
+    w_s, v_s = modal_eigen.lowest_modes(m.K, m.M, cutoff_hz=120, slice_size=7, dense_below=10)
+    assert len(stalls) > 10
+    np.testing.assert_allclose(w_s, w_d, rtol=1e-9)
+    np.testing.assert_allclose(v_s.T @ (m.M @ v_s), np.eye(w_s.size), atol=1e-8)
+
+
 def test_classical_damping_is_diagonal_in_the_augmented_basis():
     """The FE's C = alpha M + beta K (droppers Kelvin-Voigt, c = beta k) is diagonal,
     alpha + beta w^2, in the eigenmodes *and* in the dropper residual modes added to them (K-
