@@ -39,7 +39,8 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from .newmark import PENALTY, _gauss, contact_row, locate, pantograph_correct, pantograph_predict
+from .newmark import (PENALTY, contact_check, contact_row, locate, newmark_constants, pantograph_correct,
+                      pantograph_predict, solve_forces)
 
 FAST = {"reassoc", "contract"}   # lets the dot products vectorise
 
@@ -297,12 +298,7 @@ def integrate(w2, delta, Ud, Ud32, ud_norm, d_T0, d_k, d_ratio, beta_d,
     S = Mp.shape[2]
     nd = d_T0.size
     ns = phi_s.shape[0]
-    a0 = 1.0 / (nb_beta * dt * dt)
-    a1 = nb_gamma / (nb_beta * dt)
-    a2 = 1.0 / (nb_beta * dt)
-    a3 = 1.0 / (2.0 * nb_beta) - 1.0
-    a4 = nb_gamma / nb_beta - 1.0
-    a5 = dt / 2.0 * (nb_gamma / nb_beta - 2.0)
+    a0, a1, a2, a3, a4, a5 = newmark_constants(dt, nb_beta, nb_gamma)
     ik = 1.0 / (w2 + a0 + a1 * delta)
     kfac = 1.0 + a1 * beta_d          # keff_j = kfac k_j
     eps_fac = 2.0 * (nm + 2) * U32 / (1.0 - (nm + 2) * U32)
@@ -504,10 +500,7 @@ def integrate(w2, delta, Ud, Ud32, ud_norm, d_T0, d_k, d_ratio, beta_d,
                         keff = kfac * d_k[j]
                         A[r, r] -= 1.0 / (keff * (1.0 - d_ratio[j]))
                         rhs[r] = -fsb[j] / keff
-                for r in range(m):
-                    lam[r] = rhs[r]
-                if m > 0 and not _gauss(A, lam, m):
-                    raise RuntimeError("singular contact/dropper system")
+                solve_forces(A, rhs, lam, m)
                 changed = False
                 for i in range(P):
                     if not on[i]:
@@ -520,17 +513,8 @@ def integrate(w2, delta, Ud, Ud32, ud_norm, d_T0, d_k, d_ratio, beta_d,
                         dl -= _g(0, i, kind[r], eid[r], gcc, gx, gdc, gdcf, Gf_dd) * lam[r]
                     dl -= Kinv_p[b, i, 0, 0] * own
                     ddel[b, i] = dl
-                    if in_contact[b, i]:
-                        if own < 0.0 or dl <= 0.0:
-                            in_contact[b, i] = False
-                            changed = True
-                        elif law != PENALTY and abs(dl - dlin[b, i]) > 1e-10 * (1.0 + abs(dl)):
-                            dlin[b, i] = dl
-                            changed = True
-                    elif dl > 0.0:
-                        in_contact[b, i] = True
-                        dlin[b, i] = dl
-                        changed = True
+                    in_contact[b, i], dlin[b, i], ch = contact_check(law, in_contact[b, i], own, dl, dlin[b, i])
+                    changed = changed or ch
                 for j in range(nd):
                     fcol[j] = 0.0          # sum_r G(j, r) lam_r for every dropper
                 for r in range(m):

@@ -81,6 +81,40 @@ def _contact_law(law, kc, expo, delta, ddelta, damp):
 
 
 @nb.njit(cache=True)
+def newmark_constants(dt, beta, gamma):
+    """a0..a5 of the Newmark scheme: u'' = a0 (u - u_n) - a2 u'_n - a3 u''_n and
+    u' = a1 (u - u_n) - a4 u'_n - a5 u''_n at the end of a step."""
+    return (1.0 / (beta * dt * dt), gamma / (beta * dt), 1.0 / (beta * dt), 1.0 / (2.0 * beta) - 1.0,
+            gamma / beta - 1.0, dt / 2.0 * (gamma / beta - 2.0))
+
+
+@nb.njit(cache=True)
+def solve_forces(A, rhs, lam, m):
+    """lam = A^-1 rhs for the m active elements (A is overwritten)."""
+    for r in range(m):
+        lam[r] = rhs[r]
+    if m > 0 and not _gauss(A, lam, m):
+        raise RuntimeError("singular contact/dropper system")
+
+
+@nb.njit(cache=True)
+def contact_check(law, closed, own, gap, lin):
+    """Signorini check of one contact after a solve, given its force ``own`` and the
+    penetration ``gap`` it leaves: a closed contact must push and penetrate, an open one must
+    not penetrate; a closed Hunt-Crossley contact is re-linearised at the new penetration
+    until it stops moving. Returns (closed, linearisation point, changed)."""
+    if closed:
+        if own < 0.0 or gap <= 0.0:
+            return False, lin, True
+        if law != PENALTY and abs(gap - lin) > 1e-10 * (1.0 + abs(gap)):
+            return True, gap, True
+        return True, lin, False
+    if gap > 0.0:
+        return True, gap, True
+    return False, lin, False
+
+
+@nb.njit(cache=True)
 def pantograph_predict(i, ns, Mp, Cp, Kinv_p, F_up, z, zd, zdd, zs, rp, a0, a1, a2, a3, a4, a5):
     """Newmark predictor of pantograph i without contact force: zs[i] = K_eff^-1 (F_up e_head + ...)."""
     for a in range(ns):
@@ -149,12 +183,7 @@ def integrate(Mb, Kb, Lf, df, Z, alpha, beta_r,
     P = Mp.shape[0]
     S = Mp.shape[1]
     nd = d_cw.size
-    a0 = 1.0 / (nb_beta * dt * dt)
-    a1 = nb_gamma / (nb_beta * dt)
-    a2 = 1.0 / (nb_beta * dt)
-    a3 = 1.0 / (2.0 * nb_beta) - 1.0
-    a4 = nb_gamma / nb_beta - 1.0
-    a5 = dt / 2.0 * (nb_gamma / nb_beta - 2.0)
+    a0, a1, a2, a3, a4, a5 = newmark_constants(dt, nb_beta, nb_gamma)
 
     u = np.zeros(n)
     v = np.zeros(n)
@@ -300,10 +329,7 @@ def integrate(Mb, Kb, Lf, df, Z, alpha, beta_r,
                     A[r, r] -= 1.0 / kk
                     top = us[d_top[j]] if d_top[j] >= 0 else 0.0
                     rhs[r] = -(d_off[j] / d_keff[j] + top - us[d_cw[j]])
-            for r in range(m):
-                lam[r] = rhs[r]
-            if m > 0 and not _gauss(A, lam, m):
-                raise RuntimeError("singular contact/dropper system")
+            solve_forces(A, rhs, lam, m)
             changed = False
             # contacts: closed ones must push, open ones must not penetrate
             for i in range(P):
@@ -323,17 +349,8 @@ def integrate(Mb, Kb, Lf, df, Z, alpha, beta_r,
                     dl -= g * lam[r]
                 dl -= Kinv_p[i, 0, 0] * own
                 ddel[i] = dl
-                if in_contact[i]:
-                    if own < 0.0 or dl <= 0.0:
-                        in_contact[i] = False
-                        changed = True
-                    elif law != PENALTY and abs(dl - dlin[i]) > 1e-10 * (1.0 + abs(dl)):
-                        dlin[i] = dl
-                        changed = True
-                elif dl > 0.0:
-                    in_contact[i] = True
-                    dlin[i] = dl
-                    changed = True
+                in_contact[i], dlin[i], ch = contact_check(law, in_contact[i], own, dl, dlin[i])
+                changed = changed or ch
             # droppers: slack ones must stay slack, taut ones must stay in tension
             r0 = 0
             for r in range(m):
