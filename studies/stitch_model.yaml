@@ -12,7 +12,11 @@
 # (docs/FINDINGS.md gives the command). oat applies one list of relative steps to every
 # parameter: K'_s = 7e5 x (1 + step) = 7e3 .. 1.4e6 N/m, d_S = 19 x (1 + step) = 0.19 ..
 # 38 m (relative steps above +1.1 would put d_S beyond its 40 m bound).
-# 2 speeds x (1 + 2 x 8) = 34 runs on the modal solver.
+# 2 speeds x (1 + 2 x 8) = 34 runs on the modal solver (123 s cold on 2 cores).
+# Seed 000's values belong to its own line: `python -m workbench stitch-calibrate --catenary
+# datong-xian-like` does seed 000's pre-analysis for this one (d_S 23.31 m, K'_s 1589 N/m;
+# sigma then within 4 % of the direct stitch wire's, docs/FINDINGS.md); set those as the
+# two overrides below to sweep around the calibrated point instead.
 schema: 1
 name: stitch_model
 kind: oat
