@@ -12,8 +12,11 @@ so in modal coordinates
 where Uc^T S Uc is only the genuinely discrete dampers (seed 000's stitch simplification; none
 on the plain catenary). The Newmark matrix K = Dh + a1 Uc^T S Uc (Dh diagonal) is inverted by
 Woodbury on those few rows: Wd = (I + a1 S Hc)^-1 a1 S, Hc = Uc Dh^-1 Uc^T. Without dampers a
-step is a handful of passes over the m modal coordinates plus one pass over the nd x m dropper
-block for the predicted dropper forces (which the slack check needs for every dropper).
+step is two passes over the m modal coordinates (update fused with the next predictor, and
+the contact shape) plus one pass over the nd x m dropper block for the predicted dropper
+forces (which the slack check needs for every dropper). ``integrate`` steps B pantograph
+variants at once: that pass then serves all of them (``_screen``), and the contact geometry
+of the step is computed once.
 
 Slack droppers (as ``solvers.newmark``): with the Newmark velocity the force of dropper j at
 the end of the step is T0 + k e + c e' = keff e + off, keff = k + a1 c; modally

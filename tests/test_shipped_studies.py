@@ -11,6 +11,7 @@ import importlib.util
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -123,22 +124,54 @@ def test_dsa380_local_head_mass_dominates(tmp_path):
 
 
 @pytest.mark.slow
-def test_dsa380_reduced_recommendation(tmp_path):
-    """Seed 004 sections 4-5 with a reduced GA (about 12 minutes on 2 cores): every speed's
-    optimum and the single recommended setting lower sigma below the DSA380's, the head
-    stiffness goes to its upper bound and the head damping to zero, as in seed 004."""
-    r = _run(STUDIES / "dsa380_recommend_fe_reduced.yaml", tmp_path)["result"]
+def test_dsa380_recommendation(tmp_path):
+    """Seed 004 sections 4-5, the whole study (GA 100 x 20 + descent at three speeds, then
+    the recommendation; about 7 minutes on 2 cores): every speed's optimum and the single
+    recommended setting lower sigma below the DSA380's; the head stiffness goes to its upper
+    bound at every speed and the head damping of the recommendation to zero, the lower-frame
+    damping to its upper bound, as in seed 004."""
+    r = _run(STUDIES / "dsa380_recommend.yaml", tmp_path)["result"]
     for v, row in r["speeds"].items():
         assert row["feasible"]
         assert row["optimum"] <= row["recommended"] < row["nominal"], (v, row)
-    assert r["recommended"]["pantograph.head.stiffness"] == 14000
-    assert r["recommended"]["pantograph.head.damping"] == 0
+    for v, opt in r["optima"].items():
+        assert opt["optimum"]["values"]["pantograph.head.stiffness"] == 14000, v
+    rec = r["recommended"]
+    assert rec["pantograph.head.stiffness"] == 14000
+    assert rec["pantograph.head.damping"] == 0
+    assert rec["pantograph.lower_frame.damping"] == 240
 
 
-# The full seed-004 optimisation and recommendation (about 80 minutes on 2 cores), the
-# 300 km/h GA (26 minutes), the Sobol' study (16 minutes) and stitch_model (17 modal
-# analyses, about an hour) are too long even for the slow tests: they are only dry-run here
-# (docs/FINDINGS.md has their measured results and timings).
+@pytest.mark.slow
+def test_dsa380_sobol_lower_frame_governs_sigma(tmp_path):
+    """Beyond seed 004 (docs/FINDINGS.md): over the design box at 300 km/h the lower-frame
+    damping and mass have the two largest total indices of sigma, and the lower-frame
+    stiffness alone sets the mean."""
+    r = _run(STUDIES / "dsa380_sobol.yaml", tmp_path)["result"]["speeds"]["300"]
+    assert r["ranking"][:2] == ["pantograph.lower_frame.damping", "pantograph.lower_frame.mass"]
+    names = [p["path"] for p in yaml.safe_load((STUDIES / "dsa380_sobol.yaml").read_text())["parameters"]]
+    st_mean = r["mean"]["ST"]
+    assert int(np.argmax(st_mean)) == names.index("pantograph.lower_frame.stiffness")
+
+
+@pytest.mark.slow
+def test_stitch_model_findings(tmp_path):
+    """Seed 000 Figs. 3-4 on the stand-in line: sigma has its minimum at d_S = 19 m among the
+    nearby spacings (+-5 %), and has converged in K'_s from 7e5 N/m on: from 0.9x to 2x that
+    stiffness it changes by less than the modal solver's own sigma error against FE on this
+    line (below 1 %, docs/FINDINGS.md)."""
+    r = _run(STUDIES / "stitch_model.yaml", tmp_path)["result"]["speeds"]
+    for v, row in r.items():
+        sig0 = row["nominal"]["std"]
+        d = {float(s): x["outputs"]["std"] for s, x in row["parameters"]["catenary.stitch_simplification.spacing"].items()}
+        assert sig0 < d[-0.05] and sig0 < d[0.05], v
+        k = {float(s): x["outputs"]["std"] for s, x in row["parameters"]["catenary.stitch_simplification.stiffness"].items()}
+        assert abs(k[1.0] - k[-0.1]) < 0.01 * sig0, v
+
+
+# The 300 km/h FE GA (26 minutes) and the reduced FE recommendation (12 minutes) are the
+# earlier FE cross-checks of the modal optimisation: only dry-run here (docs/FINDINGS.md has
+# their measured results and timings).
 @pytest.mark.slow
 @pytest.mark.skipif(not MODAL_RUNS, reason="the modal solver (solvers/modal.py) is not in this build")
 def test_metro_rigid_sigma_grows_with_speed(tmp_path):
