@@ -99,8 +99,7 @@ def coupling(distances=(5, 10, 20, 50, 100, 200)):
         x0 = cat.length / 2 + 0.3 * cat.span_length
         B = s.cw_vectors([x0] + [x0 - d for d in distances])
         U = spla.splu(sp.csc_matrix(s.K)).solve(B[:, [0]].toarray())[:, 0]
-        cw_dofs = np.sort(np.concatenate([s.cw_w[s.cw_w >= 0], s.cw_t[s.cw_t >= 0]]))
-        psi = B[cw_dofs].T @ b.phi_cw                     # modal shape at each point
+        psi = B[s.cw_dofs].T @ b.phi_cw                     # modal shape at each point
         static = B.T @ U
         R = static - (psi * (1.0 / b.omega2)) @ psi[0]
         print(f"{name}: R(x, x) = {R[0]:.3e} m/N = {R[0] / static[0]:.2%} of K^-1(x, x)")

@@ -147,8 +147,7 @@ def compute(s: Structure, modes: int | None, cutoff_hz: float | None, eig=None,
     X = spla.splu(Kc).solve(cols) if cols.shape[1] else np.zeros((n, 0))
     Xd, Xs = X[:, :nd], X[:, nd:]
     # contact-wire DOFs in node order
-    cw_dofs = np.concatenate([s.cw_w[s.cw_w >= 0], s.cw_t[s.cw_t >= 0]])
-    cw_dofs = np.sort(cw_dofs)
+    cw_dofs = s.cw_dofs
 
     def read(V):
         """What the time stepping reads of mode shapes V: dropper extensions, discrete dampers,

@@ -77,15 +77,17 @@ def _matvec(A, x, y):
 
 
 @nb.njit(cache=True, fastmath=FAST)
-def _matvec4(A, x, y):
-    """y = A x, four rows per pass over x (the rows stream once, the pass is bandwidth-bound)."""
+def _matvec4(A, x, y, zero):
+    """y = A x, four rows per pass over x (the rows stream once, the pass is bandwidth-bound),
+    summed in the type of ``zero``: 0.0 for double precision, np.float32(0.0) with float32
+    A and x for the single-precision dropper screen (half the bytes)."""
     nr, m = A.shape
     j = 0
     while j + 4 <= nr:
-        s0 = 0.0
-        s1 = 0.0
-        s2 = 0.0
-        s3 = 0.0
+        s0 = zero
+        s1 = zero
+        s2 = zero
+        s3 = zero
         for k in range(m):
             xk = x[k]
             s0 += A[j, k] * xk
@@ -98,32 +100,7 @@ def _matvec4(A, x, y):
         y[j + 3] = s3
         j += 4
     for i in range(j, nr):
-        y[i] = _dot(A[i], x)
-
-
-@nb.njit(cache=True, fastmath=FAST)
-def _matvec4_f32(A, x, y):
-    """y = A x in single precision (A, x float32; y float64): half the bytes of ``_matvec4``."""
-    nr, m = A.shape
-    j = 0
-    while j + 4 <= nr:
-        s0 = np.float32(0.0)
-        s1 = np.float32(0.0)
-        s2 = np.float32(0.0)
-        s3 = np.float32(0.0)
-        for k in range(m):
-            xk = x[k]
-            s0 += A[j, k] * xk
-            s1 += A[j + 1, k] * xk
-            s2 += A[j + 2, k] * xk
-            s3 += A[j + 3, k] * xk
-        y[j] = s0
-        y[j + 1] = s1
-        y[j + 2] = s2
-        y[j + 3] = s3
-        j += 4
-    for i in range(j, nr):
-        s = np.float32(0.0)
+        s = zero
         for k in range(m):
             s += A[i, k] * x[k]
         y[i] = s
@@ -182,7 +159,7 @@ def _screen(U, G, F):
 
     Blocks of 4 variants x 4 droppers keep 16 sums in registers, so each row loaded from
     memory feeds four products (the product is then compute-bound, not bandwidth-bound);
-    left-over variants go one at a time through ``_matvec4_f32``."""
+    left-over variants go one at a time through ``_matvec4`` in single precision."""
     nd, m = U.shape
     B = G.shape[0]
     B4 = B - B % 4
@@ -241,7 +218,7 @@ def _screen(U, G, F):
                     s += G[bb, k] * U[j, k]
                 F[bb, j] = s
     for b in range(B4, B):
-        _matvec4_f32(U, G[b], F[b])
+        _matvec4(U, G[b], F[b], np.float32(0.0))
 
 
 @nb.njit(cache=True, fastmath=FAST)
@@ -453,7 +430,7 @@ def integrate(w2, delta, Ud, Ud32, ud_norm, d_T0, d_k, d_ratio, beta_d,
                     fex[b, j] = False
         elif nd > 0:
             for b in range(B):
-                _matvec4(Ud, gv[b], fstar[b])
+                _matvec4(Ud, gv[b], fstar[b], 0.0)
                 for j in range(nd):
                     fstar[b, j] = d_T0[j] + d_k[j] * fstar[b, j]
                     fex[b, j] = True
@@ -599,7 +576,7 @@ def integrate(w2, delta, Ud, Ud32, ud_norm, d_T0, d_k, d_ratio, beta_d,
                     ddelta_prev[b, i] = ddnew
                     dlin[b, i] = dnew if dnew > 0.0 else delta0[b, i]
             if ns > 0:
-                _matvec4(phi_s, qb, sup[b, :, step])
+                _matvec4(phi_s, qb, sup[b, :, step], 0.0)
             for s_ in range(ns):   # support uplift: modes + residual of this step's forces
                 u = 0.0
                 for r in range(m):

@@ -53,6 +53,11 @@ class Structure:
         """Kelvin-Voigt damper of each dropper [N s/m]: its share beta k_j of beta K."""
         return self.beta * self.dropper_k
 
+    @property
+    def cw_dofs(self) -> np.ndarray:
+        """The free contact-wire DOFs in node order (the rows of a basis's ``phi_cw``)."""
+        return np.sort(np.concatenate([self.cw_w[self.cw_w >= 0], self.cw_t[self.cw_t >= 0]]))
+
     def cw_vectors(self, x) -> sp.csc_matrix:
         """(n, len(x)): column c = the contact-wire displacement at x[c] as a row of Hermite
         weights (a unit upward force there, as a load vector)."""

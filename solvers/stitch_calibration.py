@@ -30,14 +30,28 @@ def elasticity(s: Structure, x: np.ndarray) -> np.ndarray:
     return np.einsum("ij,ij->j", B, U)
 
 
+def relative_error(e: np.ndarray, target: np.ndarray) -> tuple[float, float]:
+    """(rms, max) of e - target, relative to the mean of target."""
+    scale = float(np.mean(target))
+    return float(np.sqrt(np.mean((e - target) ** 2)) / scale), float(np.max(np.abs(e - target)) / scale)
+
+
 @dataclass(frozen=True)
 class Calibration:
     params: StitchSimplificationParams   # the fitted d_S [m] and K'_s [N/m]
-    x: np.ndarray                        # m, where the elasticities were compared
+    line: CatenaryParams                 # the shortened line the elasticities were compared on
+    x: np.ndarray                        # m, where they were compared
     direct: np.ndarray                   # m/N, stitch wire modelled directly
     simplified: np.ndarray               # m/N, the fitted simplified model
-    rms_error: float                     # rms(simplified - direct) / mean(direct)
     evaluations: int
+
+    def errors(self, e: np.ndarray) -> tuple[float, float]:
+        """(rms, max) error of an elasticity e at ``x`` against the direct stitch wire's."""
+        return relative_error(e, self.direct)
+
+    @property
+    def rms_error(self) -> float:
+        return self.errors(self.simplified)[0]
 
 
 def _model(cat: CatenaryParams, spans: int) -> tuple[CatenaryParams, np.ndarray]:
@@ -54,24 +68,26 @@ def fit(cat: CatenaryParams, x: np.ndarray, target: np.ndarray, element_length: 
     structure's elasticity against ``target`` (Nelder-Mead in d_S and log10 K'_s, which stops
     when both move by less than 1e-3: 1 mm and 0.23 %)."""
     start = start or StitchSimplificationParams(spacing=cat.stitch.length + 1.0)
-    scale = float(np.mean(target))
     d_lo, d_hi = 0.5 * element_length, cat.span_length - element_length
     count = [0]
+    best = [np.inf, None, None]         # cost, parameters and elasticity of the best point seen
 
     def params(z) -> StitchSimplificationParams:
         return dataclasses.replace(start, spacing=float(z[0]), stiffness=float(10.0 ** z[1]))
 
     def cost(z) -> float:
         count[0] += 1
-        e = elasticity(overhead(cat, element_length, params(z)), x)
-        return float(np.sqrt(np.mean((e - target) ** 2)) / scale)
+        p = params(z)
+        e = elasticity(overhead(cat, element_length, p), x)
+        c = relative_error(e, target)[0]
+        if c < best[0]:
+            best[:] = [c, p, e]
+        return c
 
     z0 = np.array([np.clip(start.spacing, d_lo, d_hi), np.log10(start.stiffness)])
-    res = so.minimize(cost, z0, method="Nelder-Mead", bounds=[(d_lo, d_hi), tuple(np.log10(stiffness_bounds))],
-                      options={"xatol": 1e-3, "fatol": 1e-9,
-                               "initial_simplex": [z0, z0 + [2.0, 0.0], z0 + [0.0, -1.0]]})
-    best = params(res.x)
-    return best, elasticity(overhead(cat, element_length, best), x), count[0]
+    so.minimize(cost, z0, method="Nelder-Mead", bounds=[(d_lo, d_hi), tuple(np.log10(stiffness_bounds))],
+                options={"xatol": 1e-3, "fatol": 1e-9, "initial_simplex": [z0, z0 + [2.0, 0.0], z0 + [0.0, -1.0]]})
+    return best[1], best[2], count[0]
 
 
 def calibrate(cat: CatenaryParams, element_length: float = 1.0, spans: int = 6,
@@ -84,4 +100,4 @@ def calibrate(cat: CatenaryParams, element_length: float = 1.0, spans: int = 6,
     c, x = _model(cat, spans)
     direct = elasticity(overhead(c, element_length), x)
     best, e_best, n = fit(c, x, direct, element_length, start)
-    return Calibration(best, x, direct, e_best, float(np.sqrt(np.mean((e_best - direct) ** 2)) / np.mean(direct)), n)
+    return Calibration(best, c, x, direct, e_best, n)

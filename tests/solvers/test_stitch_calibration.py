@@ -1,6 +1,4 @@
 """Seed 000's pre-analysis of the simplified stitch model (``solvers.stitch_calibration``)."""
-import dataclasses
-
 import numpy as np
 import pytest
 
@@ -38,7 +36,5 @@ def test_calibration_beats_seed_000s_values_for_this_stitch_wire():
     """Seed 000's d_S = 19 m, K'_s = 7e5 N/m were fitted to its own line: on another stitch
     wire the fitted pair must match the direct stitch wire's elasticity better than they do."""
     cal = sc.calibrate(STITCHED, 1.0, spans=4)
-    seed = sc.elasticity(overhead(dataclasses.replace(STITCHED, n_spans=4), 1.0, StitchSimplificationParams()),
-                         cal.x)
-    seed_err = np.sqrt(np.mean((seed - cal.direct) ** 2)) / np.mean(cal.direct)
+    seed_err = cal.errors(sc.elasticity(overhead(cal.line, 1.0, StitchSimplificationParams()), cal.x))[0]
     assert cal.rms_error < 0.5 * seed_err

@@ -3,10 +3,7 @@ model -- the d_S and K'_s for which a stitched catenary with its stitch wire fol
 messenger is as stiff, along the contact wire, as with the stitch wire modelled directly."""
 from __future__ import annotations
 
-import dataclasses
 import json
-
-import numpy as np
 
 from ..model import ConfigError, build_case
 from ..model.convert import catenary_params
@@ -37,12 +34,8 @@ def main(args) -> int:
     h = case.solver.element_length
     cal = sc.calibrate(cat, h, args.spans)
     seed_p = StitchSimplificationParams()
-    seed = sc.elasticity(overhead(dataclasses.replace(cat, n_spans=min(cat.n_spans, args.spans)), h, seed_p), cal.x)
-    scale = float(np.mean(cal.direct))
-    rel = lambda e: (float(np.sqrt(np.mean((e - cal.direct) ** 2)) / scale),   # noqa: E731
-                     float(np.max(np.abs(e - cal.direct)) / scale))
-    fit_rms, fit_max = rel(cal.simplified)
-    seed_rms, seed_max = rel(seed)
+    fit_rms, fit_max = cal.errors(cal.simplified)
+    seed_rms, seed_max = cal.errors(sc.elasticity(overhead(cal.line, h, seed_p), cal.x))
     p = cal.params
     if args.json:
         print(json.dumps({"catenary": case.catenary.name, "spacing_m": p.spacing, "stiffness_N_per_m": p.stiffness,
