@@ -20,14 +20,6 @@ from workbench.report import load_results, render_report, write_report  # noqa: 
 
 
 @pytest.fixture(scope="session")
-def chromium():
-    path, why = browser.find_or_install_chromium()
-    if path is None:
-        pytest.skip(f"no headless browser: {why}")
-    return path
-
-
-@pytest.fixture(scope="session")
 def reports(tmp_path_factory):
     root = tmp_path_factory.mktemp("reports")
     return {name: write_report(fn(root / name), root / f"{name}.html") for name, fn in rr.ALL.items()}

@@ -59,14 +59,6 @@ def results(tmp_path_factory):
     return out
 
 
-@pytest.fixture(scope="module")
-def chromium():
-    path, why = browser.find_or_install_chromium()
-    if path is None:
-        pytest.skip(f"no headless browser: {why}")
-    return path
-
-
 def text_of(html: str) -> str:
     html = re.sub(r"<(script|style).*?</\1>", " ", html, flags=re.S)
     return re.sub(r"\s+", " ", unescape(re.sub(r"<[^>]+>", " ", html)))

@@ -77,14 +77,19 @@ def plane_figure(output: str, per: dict, names: list[str], colours: SpeedColours
     return fig
 
 
-def ranking_figure(output: str, per: dict, names: list[str], colours: SpeedColours) -> go.Figure:
+def ranked(per: dict, key: str, names: list[str]) -> tuple[list, list[str]]:
+    """(speeds in order, parameters by their index ``key`` summed over the speeds, largest first)."""
     speeds = sorted(per, key=lambda v: (v is None, v))
     tot = {}
     for v in speeds:
-        for p, val in _clean(as_map(per[v], "mu_star", names)).items():
+        for p, val in _clean(as_map(per[v], key, names)).items():
             if math.isfinite(val):
                 tot[p] = tot.get(p, 0.0) + val
-    order = sorted(tot, key=lambda p: -tot[p])
+    return speeds, sorted(tot, key=lambda p: -tot[p])
+
+
+def ranking_figure(output: str, per: dict, names: list[str], colours: SpeedColours) -> go.Figure:
+    speeds, order = ranked(per, "mu_star", names)
     fig = go.Figure()
     for v in speeds:
         ms, cf = _clean(as_map(per[v], "mu_star", names)), _clean(as_map(per[v], "mu_star_conf", names))

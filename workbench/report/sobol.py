@@ -11,18 +11,13 @@ from plotly.subplots import make_subplots
 from .data import as_map, find_block, first_key
 from .html import Note, Plot, Raw, Section, Table, esc
 from .load import Results, by_speed, speed_label
-from .morris import _clean, blocks_for, index_table
+from .morris import _clean, blocks_for, index_table, ranked
 from .style import SERIES_PALETTE, SpeedColours, fmt, output_label
 
 
 def bars_figure(output: str, per: dict, names: list[str], colours: SpeedColours) -> go.Figure:
-    speeds = sorted(per, key=lambda v: (v is None, v))
-    st_tot = {}
-    for v in speeds:
-        for p, x in _clean(as_map(per[v], "ST", names)).items():
-            if math.isfinite(x):
-                st_tot[p] = st_tot.get(p, 0.0) + x
-    order = sorted(st_tot, key=lambda p: -st_tot[p]) or names
+    speeds, order = ranked(per, "ST", names)
+    order = order or names
     fig = make_subplots(rows=1, cols=2, subplot_titles=["first order S1", "total ST"], shared_yaxes=True,
                         horizontal_spacing=0.04)
     for v in speeds:
