@@ -3,6 +3,7 @@
     python -m bench.modal_studies convergence   # EN 50318:2002, modal vs FE vs cut-off
     python -m bench.modal_studies stitch        # datong-xian-like: d_S, K'_s, direct stitch
     python -m bench.modal_studies coupling      # residual flexibility left out between pantographs
+    python -m bench.modal_studies groups        # batched throughput against the group size
     python -m bench.modal_studies rigid         # metro-rigid: span frequencies, 20-120 km/h
 """
 from __future__ import annotations
@@ -107,6 +108,28 @@ def coupling(distances=(5, 10, 20, 50, 100, 200)):
             print(f"| {d} m | {r / R[0]:+.1e} | {r / static[0]:+.1e} | {k / static[0]:+.2e} |")
 
 
+def group_sizes(sizes=(1, 2, 4, 8, 16, 32)):
+    """Throughput of ``modal.run_variants`` in one thread against one run at a time, for
+    groups of B variants (EN 50318, 300 km/h, the bench's 32 pantograph variants)."""
+    from bench.modal import EN50318, MODAL, RUN, variants
+
+    modal.warm_up()
+    s = modal_structure.overhead(EN50318, RUN.element_length)
+    basis = modal_basis.compute(s, MODAL.modes, MODAL.cutoff_hz, dropper_modes=MODAL.dropper_modes)
+    prep = modal._prepare(s, basis, RUN.time_step, RUN.newmark_beta, RUN.newmark_gamma, True)
+    vs = [[v] for v in variants(max(sizes))]
+    per_run = {}
+    for B in sizes:
+        modal.run_variants(prep, vs[:B], ContactParams(), RUN)       # compiled, caches warm
+        t = time.perf_counter()
+        for k in range(0, len(vs), B):
+            modal.run_variants(prep, vs[k:k + B], ContactParams(), RUN)
+        per_run[B] = (time.perf_counter() - t) / len(vs)
+    print("| group size | s per run | throughput vs 1 |\n|---|---|---|")
+    for B, w in per_run.items():
+        print(f"| {B} | {w:.4f} | {per_run[sizes[0]] / w:.2f}x |")
+
+
 def rigid_study(speeds=(20, 40, 60, 80, 100, 120)):
     """metro-rigid + metro-3mass: span frequencies of the preset beam vs the simply supported
     formula, then contact statistics over spans 2-23 at 20-120 km/h."""
@@ -134,4 +157,5 @@ def rigid_study(speeds=(20, 40, 60, 80, 100, 120)):
 
 
 if __name__ == "__main__":
-    {"convergence": convergence, "stitch": stitch, "coupling": coupling, "rigid": rigid_study}[sys.argv[1]]()
+    {"convergence": convergence, "stitch": stitch, "coupling": coupling, "groups": group_sizes,
+     "rigid": rigid_study}[sys.argv[1]]()

@@ -18,8 +18,9 @@ from . import fe, modal
 from .params import ContactParams, PantographParams, RunParams
 
 # variants stepped together: the screen's 4 x 4 register blocks are full from 4 on, and
-# beyond 4-8 the variants' modal states (~10 arrays of m doubles each) leave the L2 cache
-# (measured in ``bench.modal``: 1.45x per thread at 4, 1.41x at 8, 1.29x at 32)
+# beyond 8 the variants' modal states (~10 arrays of m doubles each) leave the L2 cache
+# (``python -m bench.modal_studies groups``, one thread: 1.02x at 2, 1.42x at 4, 1.45x at 8,
+# 1.37x at 16, 1.32x at 32); 4 rather than 8 leaves twice as many groups for the threads
 GROUP_SIZE = 4
 
 
