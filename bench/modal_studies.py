@@ -4,6 +4,7 @@
     python -m bench.modal_studies stitch        # datong-xian-like: d_S, K'_s, direct stitch
     python -m bench.modal_studies coupling      # residual flexibility left out between pantographs
     python -m bench.modal_studies groups        # batched throughput against the group size
+    python -m bench.modal_studies seed004       # FE vs modal per run on the seed-004 optimisation model
     python -m bench.modal_studies rigid         # metro-rigid: span frequencies, 20-120 km/h
 """
 from __future__ import annotations
@@ -130,6 +131,31 @@ def group_sizes(sizes=(1, 2, 4, 8, 16, 32)):
         print(f"| {B} | {w:.4f} | {per_run[sizes[0]] / w:.2f}x |")
 
 
+def seed004(repeat=3):
+    """FE vs modal wall time per run on the seed-004 optimisation model (14 spans, analysis
+    spans 6-11, 1 m elements, run stopped after the section; DSA380 at 300 km/h), in one
+    process after the set-up (factorisation, modes) is cached: medians of interleaved repeats."""
+    from workbench import simulate as sim
+
+    over = {"catenary.spans.count": 14, "analysis.spans": [5, 11], "solver.element_length": 1.0,
+            "solver.stop_after_window": True}
+    cases = {k: build_case("datong-xian-like", "dsa380", 300.0, overrides={**over, "solver.kind": k})
+             for k in ("fe", "modal")}
+    walls = {k: [] for k in cases}
+    for c in cases.values():
+        sim.warm_up(c)
+        sim.run_case(c)                  # set-up cached
+    for _ in range(repeat):
+        for k, c in cases.items():
+            t = time.perf_counter()
+            r = sim.run_case(c)
+            walls[k].append(time.perf_counter() - t)
+            walls[k + " std"] = r["pantographs"][0]["std"]
+    fe_w, mo_w = np.median(walls["fe"]), np.median(walls["modal"])
+    print(f"| solver | s per run | std N |\n|---|---|---|\n| FE | {fe_w:.3f} | {walls['fe std']:.2f} |\n"
+          f"| modal | {mo_w:.3f} ({fe_w / mo_w:.1f}x) | {walls['modal std']:.2f} |")
+
+
 def rigid_study(speeds=(20, 40, 60, 80, 100, 120)):
     """metro-rigid + metro-3mass: span frequencies of the preset beam vs the simply supported
     formula, then contact statistics over spans 2-23 at 20-120 km/h."""
@@ -157,5 +183,5 @@ def rigid_study(speeds=(20, 40, 60, 80, 100, 120)):
 
 
 if __name__ == "__main__":
-    {"convergence": convergence, "stitch": stitch, "coupling": coupling, "groups": group_sizes,
+    {"convergence": convergence, "stitch": stitch, "coupling": coupling, "groups": group_sizes, "seed004": seed004,
      "rigid": rigid_study}[sys.argv[1]]()

@@ -16,8 +16,8 @@
 # 0.33 N (1.7 %) from 20 spans / spans 10-15 / 0.5 m, about seed 004's own 20-vs-30-span
 # difference. Modal solver (80 Hz + static correction + dropper residual modes, 2047 modes,
 # computed once in ~2.6 s and cached on disk): on this model against FE, mean within 0.01 %,
-# sigma within 0.54 %, max/min within 0.7 % at 250/300/350 km/h, and 0.18 s vs 0.83 s per
-# run (docs/FINDINGS.md); studies step 4 designs at a time together (solvers/batch.py).
+# sigma within 0.54 %, max/min within 0.7 % at 250/300/350 km/h (docs/FINDINGS.md), and
+# 0.18 s vs 0.84 s per run (python -m bench.modal_studies seed004); studies step 4 designs at a time together (solvers/batch.py).
 # studies/dsa380_recommend.yaml (this + the recommendation): 7 min 15 s cold on 2 cores.
 # Published sigma (N): DSA380 35.72 / 28.94 / 18.17 -> optimum 26.21 / 20.35 / 12.76 at
 # 350 / 300 / 250 km/h (-26.6 / -29.7 / -29.8 %).
@@ -41,7 +41,7 @@ model:
     pantograph.uplift.aero.c: 84.08
 speeds_kmh: [250, 300, 350]
 analysis: {spans: [5, 11]}
-solver: {kind: modal, element_length: 1.0, stop_after_window: true}   # modal: 4.6x faster than FE here, docs/FINDINGS.md
+solver: {kind: modal, element_length: 1.0, stop_after_window: true}   # modal: 4.7x faster than FE here (python -m bench.modal_studies seed004)
 objective: {output: std, goal: minimise}
 parameters:
   - {path: pantograph.upper_frame.mass, bounds: [5, 20], segments: 15}         # m2

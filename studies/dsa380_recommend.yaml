@@ -27,7 +27,7 @@ model:
     pantograph.uplift.aero.c: 84.08
 speeds_kmh: [250, 300, 350]
 analysis: {spans: [5, 11]}
-solver: {kind: modal, element_length: 1.0, stop_after_window: true}   # modal: 4.6x faster than FE here, docs/FINDINGS.md
+solver: {kind: modal, element_length: 1.0, stop_after_window: true}   # modal: 4.7x faster than FE here (python -m bench.modal_studies seed004)
 objective: {output: std, goal: minimise}
 parameters:
   - {path: pantograph.upper_frame.mass, bounds: [5, 20], segments: 15}         # m2

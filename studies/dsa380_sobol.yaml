@@ -26,7 +26,7 @@ model:
     pantograph.uplift.aero.c: 84.08
 speeds_kmh: [300]
 analysis: {spans: [5, 11]}
-solver: {kind: modal, element_length: 1.0, stop_after_window: true}   # modal: 4.6x faster than FE here, docs/FINDINGS.md
+solver: {kind: modal, element_length: 1.0, stop_after_window: true}   # modal: 4.7x faster than FE here (python -m bench.modal_studies seed004)
 objective: {output: std}
 outputs: [std, mean, min]
 parameters:
