@@ -134,7 +134,8 @@ def group_sizes(sizes=(1, 2, 4, 8, 16, 32)):
 def seed004(repeat=3):
     """FE vs modal wall time per run on the seed-004 optimisation model (14 spans, analysis
     spans 6-11, 1 m elements, run stopped after the section; DSA380 at 300 km/h), in one
-    process after the set-up (factorisation, modes) is cached: medians of interleaved repeats."""
+    process after the set-up (factorisation, modes) is cached: medians of interleaved repeats;
+    then the one-time modal analysis of that line, computed afresh."""
     from workbench import simulate as sim
 
     over = {"catenary.spans.count": 14, "analysis.spans": [5, 11], "solver.element_length": 1.0,
@@ -152,8 +153,15 @@ def seed004(repeat=3):
             walls[k].append(time.perf_counter() - t)
             walls[k + " std"] = r["pantographs"][0]["std"]
     fe_w, mo_w = np.median(walls["fe"]), np.median(walls["modal"])
+    c = cases["modal"]
+    st = modal_structure.overhead(convert.catenary_params(c.catenary), c.solver.element_length)
+    m = convert.modal_params(c)
+    t = time.perf_counter()
+    b = modal_basis.compute(st, m.modes, m.cutoff_hz, dropper_modes=m.dropper_modes)
+    analysis = time.perf_counter() - t
     print(f"| solver | s per run | std N |\n|---|---|---|\n| FE | {fe_w:.3f} | {walls['fe std']:.2f} |\n"
-          f"| modal | {mo_w:.3f} ({fe_w / mo_w:.1f}x) | {walls['modal std']:.2f} |")
+          f"| modal | {mo_w:.3f} ({fe_w / mo_w:.1f}x) | {walls['modal std']:.2f} |\n"
+          f"modal analysis: {analysis:.2f} s ({st.K.shape[0]} DOFs, {b.n_modes} modes)")
 
 
 def rigid_study(speeds=(20, 40, 60, 80, 100, 120)):

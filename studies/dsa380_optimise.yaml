@@ -15,7 +15,7 @@
 # span after it, 1 m elements; on the FE solver this moves the nominal sigma by at most
 # 0.33 N (1.7 %) from 20 spans / spans 10-15 / 0.5 m, about seed 004's own 20-vs-30-span
 # difference. Modal solver (80 Hz + static correction + dropper residual modes, 2047 modes,
-# computed once in ~2.6 s and cached on disk): on this model against FE, mean within 0.01 %,
+# computed once in ~3 s and cached on disk): on this model against FE, mean within 0.01 %,
 # sigma within 0.54 %, max/min within 0.7 % at 250/300/350 km/h (docs/FINDINGS.md), and
 # 0.18 s vs 0.84 s per run (python -m bench.modal_studies seed004); studies step 4 designs at a time together (solvers/batch.py).
 # studies/dsa380_recommend.yaml (this + the recommendation): 7 min 15 s cold on 2 cores.
