@@ -10,6 +10,7 @@ from workbench.commands.validate import run_validation
 
 VARIANTS = [
     ("documented defaults", []),
+    ("CW hangs free at the steady arms", ["catenary.steady_arm.holds_design_height=false"]),
     ("steady arm mass 0 kg", ["catenary.steady_arm.mass=0.0"]),
     ("steady arm mass 2 kg", ["catenary.steady_arm.mass=2.0"]),
     ("messenger support spring 5e4 N/m", ["catenary.messenger_support.stiffness=50000"]),
@@ -21,6 +22,7 @@ VARIANTS = [
     ("uplift 110.5 N", ["pantograph.uplift.static=110.5"]),
     ("2nd-order filter", ["analysis.filter_order=2"]),
     ("dt 5e-4 s, h 0.25 m", ["solver.time_step=0.0005", "solver.element_length=0.25"]),
+    ("dt 2e-4 s, h 0.25 m", ["solver.time_step=0.0002", "solver.element_length=0.25"]),
 ]
 KEYS = ["mean", "std", "stat_max", "stat_min", "max", "min", "uplift_max_mm"]
 

@@ -38,6 +38,7 @@ class CatenaryParams:
     clamp_mass_contact: float = 0.165    # kg
     steady_arm_mass: float = 1.0         # kg
     steady_arm_stiffness: float = 0.0    # N/m
+    steady_arm_holds_height: bool = True  # static CW at its design height at each steady arm
     messenger_support_stiffness: Optional[float] = None  # N/m; None = rigid
     rayleigh_alpha: float = 0.0125       # 1/s
     rayleigh_beta: float = 1e-4          # s

@@ -1,9 +1,12 @@
 """Initial configuration and static elasticity.
 
 The contact wire is held at its design shape (level, or a parabolic pre-sag) at every
-dropper: the dropper forces are the unknowns of a static solve of the contact wire under
-gravity, and the messenger (and stitch wire) then carries those forces. Dropper lengths
-follow from the two static shapes, so nothing about the initial state is assumed.
+dropper and, by default, at every steady arm (the registration point, where the design
+height is set on a real line): the dropper forces and the steady arms' vertical reactions are
+the unknowns of a static solve of the contact wire under gravity, and the messenger (and
+stitch wire) then carries the dropper forces. Dropper lengths follow from the two static
+shapes, so nothing about the initial state is assumed. A steady arm's static reaction is a
+constant force (its inclination under the registration pull); it adds no vertical stiffness.
 """
 from __future__ import annotations
 
@@ -21,6 +24,7 @@ from .params import CatenaryParams
 class StaticState:
     u: np.ndarray                # static displacement of every DOF from the straight wires [m]
     dropper_force: np.ndarray    # tension of each dropper [N]
+    support_force: np.ndarray    # upward static reaction of each steady arm (interior supports) [N]
     dropper_length: np.ndarray   # [m]
     cw_w: np.ndarray             # static CW height at each CW node (fixed nodes included) [m]
     cw_t: np.ndarray             # static CW slope at each CW node [-]
@@ -43,14 +47,19 @@ def _solve_static(m: FEModel) -> StaticState:
     K = m.K_wires.tocsc()
     lu_c = spla.splu(K[C][:, C].tocsc())
     nd = m.dropper_cw.size
-    B = np.zeros((C.size, nd))
-    B[pos[m.dropper_cw], np.arange(nd)] = 1.0
+    held, held_x = m.dropper_cw, m.layout.dropper_x
+    if p.steady_arm_holds_height:
+        held, held_x = np.concatenate([held, m.support_cw]), np.concatenate([held_x, m.support_x])
+    B = np.zeros((C.size, held.size))
+    B[pos[held], np.arange(held.size)] = 1.0
     X = lu_c.solve(B)
     y = lu_c.solve(m.f_gravity[C])
-    target = design_height(p, m.layout.dropper_x)
-    F = np.linalg.solve(B.T @ X, target - B.T @ y)
+    target = design_height(p, held_x)
+    R_all = np.linalg.solve(B.T @ X, target - B.T @ y)
     u = np.zeros(m.n)
-    u[C] = y + X @ F
+    u[C] = y + X @ R_all
+    F = R_all[:nd]
+    support_force = R_all[nd:] if p.steady_arm_holds_height else np.zeros(m.support_cw.size)
     rhs = m.f_gravity.copy()
     top = m.dropper_top
     np.add.at(rhs, top[top >= 0], -F[top >= 0])
@@ -67,7 +76,8 @@ def _solve_static(m: FEModel) -> StaticState:
         raise ValueError(f"dropper at x = {m.layout.dropper_x[j]:.2f} m has non-positive length "
                          f"{length[j]:.3f} m: increase the encumbrance or the messenger tension")
     cw_w = np.where(m.cw_w >= 0, u[np.maximum(m.cw_w, 0)], 0.0)
-    return StaticState(u=u, dropper_force=F, dropper_length=length, cw_w=cw_w, cw_t=u[m.cw_t])
+    return StaticState(u=u, dropper_force=F, support_force=support_force, dropper_length=length,
+                       cw_w=cw_w, cw_t=u[m.cw_t])
 
 
 def build(p: CatenaryParams, element_length: float, iterations: int = 4) -> tuple[FEModel, StaticState]:

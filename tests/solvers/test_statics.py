@@ -20,8 +20,8 @@ def test_contact_wire_at_design_height_at_every_dropper():
 
 
 def test_dropper_forces_carry_the_contact_wire_weight():
-    """Vertical equilibrium of the CW: droppers + ends carry its weight (the ends' share is
-    the reaction of the pinned supports, computed from the static field)."""
+    """Vertical equilibrium of the CW: droppers + steady arms + ends carry its weight (the ends'
+    share is the reaction of the pinned wire ends, the rest of the static field)."""
     m, st = build(EN50318, 0.5)
     p = EN50318
     weight = 9.81 * (p.length * p.contact.linear_mass
@@ -30,8 +30,39 @@ def test_dropper_forces_carry_the_contact_wire_weight():
     # an interior span is symmetric and carries one span of weight through its droppers
     F = st.dropper_force.reshape(p.n_spans, -1)
     np.testing.assert_allclose(F[5], F[5][::-1], rtol=1e-6)
-    assert F.sum() < weight and F.sum() > 0.95 * weight
+    carried = F.sum() + st.support_force.sum()
+    assert carried < weight and carried > 0.95 * weight   # the two end bays (5 m each) go to the wire ends
     assert np.all(st.dropper_length > 0) and np.all(st.dropper_length < p.encumbrance)
+
+
+def test_steady_arm_holds_the_contact_wire_at_its_design_height():
+    """The registration point: the static CW is at its design height at every steady arm, and the
+    arm's reaction is its own weight plus half of each neighbouring dropper bay of wire (a taut
+    string through three level points shares each bay's weight equally between its ends)."""
+    p = dataclasses.replace(EN50318, presag=0.04)
+    m, st = build(p, 0.5)
+    w = np.interp(m.support_x, m.cw_x, st.cw_w)
+    np.testing.assert_allclose(w, design_height(p, m.support_x), atol=1e-12)
+    m, st = build(EN50318, 0.5)
+    bays = EN50318.dropper_positions[0] + (EN50318.span_length - EN50318.dropper_positions[-1])
+    expected = 9.81 * (EN50318.steady_arm_mass + EN50318.contact.linear_mass * bays / 2)
+    # 1 %: the CW's bending boundary layer sqrt(EI/T) ~ 0.1 m is 2 % of a 5 m bay, shared by both ends
+    np.testing.assert_allclose(st.support_force, expected, rtol=0.01)
+
+
+def test_contact_wire_hangs_free_at_the_support_without_registration():
+    """holds_design_height off: the CW between the two droppers around a support is a taut string
+    of span L_b carrying its weight and the steady arm: sag q L_b^2 / (8 T) + P L_b / (4 T)."""
+    p = dataclasses.replace(EN50318, steady_arm_holds_height=False)
+    m, st = build(p, 0.5)
+    bay = p.dropper_positions[0] + (p.span_length - p.dropper_positions[-1])
+    T = p.contact.tension
+    sag = 9.81 * p.contact.linear_mass * bay**2 / (8 * T) + 9.81 * p.steady_arm_mass * bay / (4 * T)
+    w = np.interp(m.support_x, m.cw_x, st.cw_w)
+    # 5 %: EI stiffens the wire over its boundary layer sqrt(EI/T) ~ 0.1 m at both bay ends and
+    # at the steady arm's point load (~3 x 0.1 m against a 10 m bay)
+    np.testing.assert_allclose(-w, sag, rtol=0.05)
+    assert np.all(st.support_force == 0.0)
 
 
 def test_messenger_sag_matches_cable_formula():
@@ -42,9 +73,10 @@ def test_messenger_sag_matches_cable_formula():
     w = np.where(m.wire_w[MW] >= 0, st.u[np.maximum(m.wire_w[MW], 0)], 0.0)
     mid = 5 * p.span_length + p.span_length / 2
     sag = -np.interp(mid, x, w)
-    q = 9.81 * (p.contact.linear_mass + p.messenger.linear_mass
-                + len(p.dropper_positions) * (p.clamp_mass_contact + p.clamp_mass_messenger) / p.span_length
-                + p.steady_arm_mass / p.span_length)
+    bays = p.dropper_positions[0] + (p.span_length - p.dropper_positions[-1])
+    cw_on_droppers = (p.span_length - bays / 2) / p.span_length   # the steady arms carry half of each end bay
+    q = 9.81 * (p.contact.linear_mass * cw_on_droppers + p.messenger.linear_mass
+                + len(p.dropper_positions) * (p.clamp_mass_contact + p.clamp_mass_messenger) / p.span_length)
     est = q * p.span_length**2 / (8 * p.messenger.tension)
     assert abs(sag - est) < 0.05 * est   # droppers are discrete loads: a few % from the smeared formula
 

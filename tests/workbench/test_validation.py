@@ -1,8 +1,10 @@
-"""EN 50318:2002 reference case through `validate` (two full 600 m runs, ~2 s).
+"""EN 50318:2002 reference case through `validate`, FE and modal (four full 600 m runs and
+one modal analysis, ~10 s).
 
-What docs/VALIDATION.md reports with the documented reference values: all eight quantities
-in range at 300 km/h; at 250 km/h the mean, actual maximum, support uplift and contact loss
-are in range, while sigma is ~2.3 N above the range (see the document for why)."""
+With the documented reference values (docs/VALIDATION.md) every quantity is in the standard's
+range at both speeds, for both solvers; with the contact wire hanging free at the steady arms
+(the former reading) sigma at 250 km/h leaves its range, which is what the registration
+condition of the static state changes."""
 import argparse
 
 import pytest
@@ -11,20 +13,22 @@ from workbench.commands.validate import run_validation
 from workbench.validation import compare
 
 
-@pytest.fixture(scope="module")
-def result():
-    return run_validation("en50318-2002", argparse.Namespace(solver="fe", modes=None, cutoff_hz=None, set=[]))
+def _validate(solver, *sets):
+    return run_validation("en50318-2002", argparse.Namespace(solver=solver, modes=None, cutoff_hz=None,
+                                                             set=list(sets)))
 
 
-def test_300_kmh_all_in_range(result):
-    q = result["speeds"]["300"]["quantities"]
-    assert all(r["ok"] for r in q.values()), {k: r["value"] for k, r in q.items() if not r["ok"]}
+@pytest.mark.parametrize("solver", ["fe", "modal"])
+def test_every_quantity_in_range_at_both_speeds(solver):
+    out = _validate(solver)
+    bad = {(s, k): r["value"] for s, b in out["speeds"].items() for k, r in b["quantities"].items() if not r["ok"]}
+    assert out["passed"] and not bad, bad
 
 
-def test_250_kmh_mean_max_uplift_and_no_loss_in_range(result):
-    q = result["speeds"]["250"]["quantities"]
-    for k in ("mean", "max", "uplift_max_mm", "contact_loss_pct"):
-        assert q[k]["ok"], (k, q[k])
+def test_free_hanging_wire_at_the_steady_arms_leaves_the_250_kmh_sigma_range():
+    q = _validate("fe", "catenary.steady_arm.holds_design_height=false")["speeds"]["250"]["quantities"]
+    assert q["std"]["value"] > q["std"]["range"][1]
+    assert q["mean"]["ok"] and q["uplift_max_mm"]["ok"]
 
 
 def test_compare_bounds_are_inclusive():

@@ -24,6 +24,7 @@ def catenary_params(c: Catenary) -> CatenaryParams:
         dropper_linear_mass=c.droppers.linear_mass,
         clamp_mass_messenger=c.clamps.messenger_mass, clamp_mass_contact=c.clamps.contact_mass,
         steady_arm_mass=c.steady_arm.mass, steady_arm_stiffness=c.steady_arm.stiffness,
+        steady_arm_holds_height=c.steady_arm.holds_design_height,
         messenger_support_stiffness=c.messenger_support.stiffness,
         rayleigh_alpha=c.damping.alpha, rayleigh_beta=c.damping.beta,
     )

@@ -74,6 +74,10 @@ class Clamps(_Strict):
 class SteadyArm(_Strict):
     mass: float = Field(1.0, ge=0, le=50, description="lumped steady-arm mass on the contact wire at a support [kg]")
     stiffness: float = Field(0.0, ge=0, le=1e7, description="vertical spring of the steady arm to ground [N/m]")
+    holds_design_height: bool = Field(
+        True, description="static state: the steady arm holds the contact wire at its design height at the "
+                          "support (registration point; its vertical reaction is a static unknown like the "
+                          "dropper forces); false = the wire hangs there under gravity between the nearest droppers")
 
 
 class MessengerSupport(_Strict):
