@@ -69,7 +69,9 @@ def model_section(res: Results) -> Section:
             ("stitch wire", "none" if not sw else f"{fmt(sw.get('length'))} m at {fmt(sw.get('tension'))} N, {fmt(sw.get('linear_mass'))} kg/m"),
             ("droppers", f"{len(drop.get('positions') or [])} per span, stiffness "
                          + (f"{fmt(drop.get('stiffness'))} N/m" if drop.get("stiffness") is not None else f"EA {fmt(drop.get('axial_rigidity'))} N / length")),
-            ("steady arm", f"{fmt(get(cat, 'steady_arm', 'mass'))} kg, spring {fmt(get(cat, 'steady_arm', 'stiffness'))} N/m"),
+            ("steady arm", f"{fmt(get(cat, 'steady_arm', 'mass'))} kg, spring {fmt(get(cat, 'steady_arm', 'stiffness'))} N/m, "
+                           + ("holds the contact wire at its design height" if get(cat, "steady_arm", "holds_design_height", default=True)
+                              else "contact wire hangs free under gravity")),
             ("messenger support", "rigid" if get(cat, "messenger_support", "stiffness") is None
              else f"{fmt(get(cat, 'messenger_support', 'stiffness'))} N/m"),
             ("wire damping", f"Rayleigh α {fmt(get(cat, 'damping', 'alpha'))} 1/s, β {fmt(get(cat, 'damping', 'beta'))} s"),
