@@ -1,6 +1,8 @@
 """``python -m bench.validation_sensitivity``: how each uncertain EN 50318:2002 reference value
 moves the validation statistics (the table in docs/VALIDATION.md). One validate run per
-variant through the same code path as ``python -m workbench validate en50318-2002 --set ...``."""
+variant through the same code path as ``python -m workbench validate en50318-2002 --set ...``.
+``--bands``: rms of the filtered force in 0-5, 5-10 and 10-20 Hz over the analysis section
+(Welch estimate), with the contact wire held at, or hanging free at, the steady arms."""
 from __future__ import annotations
 
 import argparse
@@ -27,10 +29,36 @@ VARIANTS = [
 KEYS = ["mean", "std", "stat_max", "stat_min", "max", "min", "uplift_max_mm"]
 
 
+def bands() -> None:
+    import numpy as np
+    from scipy.signal import welch
+
+    from workbench import simulate as sim
+    from workbench.model import build_case
+
+    print("| speed | steady arm | std | rms 0-5 Hz | 5-10 Hz | 10-20 Hz |\n|---|---|---|---|---|---|")
+    for v in (250, 300):
+        for hold in (True, False):
+            case = build_case("en50318-2002", "en50318-2002", float(v),
+                              overrides={"catenary.steady_arm.holds_design_height": hold})
+            res = sim.solve(case)
+            a, b = res.window
+            sel = (res.x[0] >= a) & (res.x[0] <= b)
+            y = res.force_filtered[0, sel] - res.force_filtered[0, sel].mean()
+            fr, P = welch(y, fs=1.0 / (res.t[1] - res.t[0]), nperseg=min(y.size, 1024), detrend=False)
+            rms = [np.sqrt(np.sum(P[(fr >= lo) & (fr < hi)]) * (fr[1] - fr[0])) for lo, hi in ((0, 5), (5, 10), (10, 20))]
+            print(f"| {v} | {'holds the wire' if hold else 'wire hangs free'} | {y.std():.2f} | "
+                  + " | ".join(f"{r:.2f}" for r in rms) + " |")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--solver", default="fe")
+    ap.add_argument("--bands", action="store_true", help="band rms of the filtered force, both static readings")
     args = ap.parse_args(argv)
+    if args.bands:
+        bands()
+        return 0
     from solvers.fe import warm_up
 
     warm_up()
