@@ -14,7 +14,7 @@
 # contact forces, but the lower-frame spring (74 N/m) takes k1 x rise off the contact force,
 # so the nominal mean lands 3-6 N low. Seed 004 iterates the lifting forces until the mean
 # equals the measured one; here a, b, c are refitted once so the nominal DSA380 does
-# (132.63 / 157.55 / 192.18 N against 132.71 / 157.67 / 192.39 N, docs/FINDINGS.md), and the
+# (132.59 / 157.50 / 192.18 N against 132.71 / 157.67 / 192.39 N, docs/FINDINGS.md), and the
 # law is then held for every design, as seed 004 holds the lifting forces.
 schema: 1
 name: dsa380_local

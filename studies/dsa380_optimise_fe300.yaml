@@ -16,16 +16,16 @@
 #
 # Economical model (docs/FINDINGS.md, "settings"): 14 spans instead of seed 004's 17/20, the
 # analysis section spans 6-11 (supports 5..11, 0-based) at every speed, the run ending one
-# span after it, 1 m elements; on the FE solver this moves the nominal sigma by at most
-# 0.33 N (1.7 %) from 20 spans / spans 10-15 / 0.5 m, about seed 004's own 20-vs-30-span
-# difference. Modal solver (needs solvers/modal.py).
+# span after it, 1 m elements; on the FE solver this moves the nominal sigma by 0.69 N
+# (3.6 %) at 250 km/h and at most 0.39 N (1.7 %) at 300/350 km/h from 20 spans / spans
+# 10-15 / 0.5 m (seed 004's own 20-vs-30-span difference: < 0.2 N). Modal solver (needs solvers/modal.py).
 # Published sigma (N): DSA380 35.72 / 28.94 / 18.17 -> optimum 26.21 / 20.35 / 12.76 at
 # 350 / 300 / 250 km/h (-26.6 / -29.7 / -29.8 %).
 # Uplift: the dsa380 preset's law static + a v^2 + b v + c passes through the measured mean
 # contact forces, but the lower-frame spring (74 N/m) takes k1 x rise off the contact force,
 # so the nominal mean lands 3-6 N low. Seed 004 iterates the lifting forces until the mean
 # equals the measured one; here a, b, c are refitted once so the nominal DSA380 does
-# (132.63 / 157.55 / 192.18 N against 132.71 / 157.67 / 192.39 N, docs/FINDINGS.md), and the
+# (132.59 / 157.50 / 192.18 N against 132.71 / 157.67 / 192.39 N, docs/FINDINGS.md), and the
 # law is then held for every design, as seed 004 holds the lifting forces.
 schema: 1
 name: dsa380_optimise_fe300

@@ -11,7 +11,7 @@
 # contact forces, but the lower-frame spring (74 N/m) takes k1 x rise off the contact force,
 # so the nominal mean lands 3-6 N low. Seed 004 iterates the lifting forces until the mean
 # equals the measured one; here a, b, c are refitted once so the nominal DSA380 does
-# (132.63 / 157.55 / 192.18 N against 132.71 / 157.67 / 192.39 N, docs/FINDINGS.md), and the
+# (132.59 / 157.50 / 192.18 N against 132.71 / 157.67 / 192.39 N, docs/FINDINGS.md), and the
 # law is then held for every design, as seed 004 holds the lifting forces.
 schema: 1
 name: dsa380_recommend
@@ -27,7 +27,7 @@ model:
     pantograph.uplift.aero.c: 84.08
 speeds_kmh: [250, 300, 350]
 analysis: {spans: [5, 11]}
-solver: {kind: modal, element_length: 1.0, stop_after_window: true}   # modal: 4.7x faster than FE here (python -m bench.modal_studies seed004)
+solver: {kind: modal, element_length: 1.0, stop_after_window: true}   # modal: 4.5x faster than FE here (python -m bench.modal_studies seed004)
 objective: {output: std, goal: minimise}
 parameters:
   - {path: pantograph.upper_frame.mass, bounds: [5, 20], segments: 15}         # m2

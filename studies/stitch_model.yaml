@@ -3,7 +3,8 @@
 # model (stitch wire folded into the messenger, held by two spring-dampers d_S apart, each
 # of stiffness K'_s), nominal d_S = 19 m, K'_s = 7e5 N/m for an 18 m stitch wire.
 # Claims: sigma and the mean converge to the directly modelled (FE) values at d_S = 19 m and
-# once K'_s >= 7e5 N/m.
+# once K'_s >= 7e5 N/m. On this stand-in line the K'_s convergence is reproduced, the d_S = 19 m
+# minimum is not (docs/FINDINGS.md).
 #
 # Stand-in line: EN 50318:2018's stitched catenary is not public; the stitched
 # datong-xian-like preset (18 m stitch wire, as in EN 50318:2018) stands in, with two DSA380
@@ -12,10 +13,10 @@
 # (docs/FINDINGS.md gives the command). oat applies one list of relative steps to every
 # parameter: K'_s = 7e5 x (1 + step) = 7e3 .. 1.4e6 N/m, d_S = 19 x (1 + step) = 0.19 ..
 # 38 m (relative steps above +1.1 would put d_S beyond its 40 m bound).
-# 2 speeds x (1 + 2 x 8) = 34 runs on the modal solver (123 s cold on 2 cores).
+# 2 speeds x (1 + 2 x 8) = 34 runs on the modal solver (121 s cold on 2 cores).
 # Seed 000's values belong to its own line: `python -m workbench stitch-calibrate --catenary
 # datong-xian-like` does seed 000's pre-analysis for this one (d_S 23.31 m, K'_s 1589 N/m;
-# sigma then within 4 % of the direct stitch wire's, docs/FINDINGS.md); set those as the
+# leading sigma then within 4.5 % of the direct stitch wire's, docs/FINDINGS.md); set those as the
 # two overrides below to sweep around the calibrated point instead.
 schema: 1
 name: stitch_model

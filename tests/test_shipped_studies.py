@@ -127,29 +127,38 @@ def test_dsa380_local_head_mass_dominates(tmp_path):
 def test_dsa380_recommendation(tmp_path):
     """Seed 004 sections 4-5, the whole study (GA 100 x 20 + descent at three speeds, then
     the recommendation; about 7 minutes on 2 cores): every speed's optimum and the single
-    recommended setting lower sigma below the DSA380's; the head stiffness goes to its upper
-    bound at every speed and the head damping of the recommendation to zero, the lower-frame
-    damping to its upper bound, as in seed 004."""
+    recommended setting lower sigma below the DSA380's; at every speed the optimum takes the
+    lower-frame damping and stiffness to their upper bounds and the upper-frame stiffness to
+    its lower bound, and the recommendation shares seed 004's X*_DSA380 values of k3, k2, k1
+    and c1 (docs/FINDINGS.md)."""
     r = _run(STUDIES / "dsa380_recommend.yaml", tmp_path)["result"]
     for v, row in r["speeds"].items():
         assert row["feasible"]
         assert row["optimum"] <= row["recommended"] < row["nominal"], (v, row)
     for v, opt in r["optima"].items():
-        assert opt["optimum"]["values"]["pantograph.head.stiffness"] == 14000, v
+        x = opt["optimum"]["values"]
+        assert x["pantograph.lower_frame.damping"] == 240, v
+        assert x["pantograph.lower_frame.stiffness"] == 200, v
+        assert x["pantograph.upper_frame.stiffness"] == 8000, v
     rec = r["recommended"]
     assert rec["pantograph.head.stiffness"] == 14000
-    assert rec["pantograph.head.damping"] == 0
+    assert rec["pantograph.upper_frame.stiffness"] == 8000
+    assert rec["pantograph.lower_frame.stiffness"] == 200
     assert rec["pantograph.lower_frame.damping"] == 240
 
 
 @pytest.mark.slow
 def test_dsa380_sobol_lower_frame_governs_sigma(tmp_path):
     """Beyond seed 004 (docs/FINDINGS.md): over the design box at 300 km/h the lower-frame
-    damping and mass have the two largest total indices of sigma, and the lower-frame
-    stiffness alone sets the mean."""
+    damping has the largest total index of sigma, ahead of every other parameter by more than
+    both bootstrap 95 % half-widths (the order behind it is not resolved at n = 128, so it is
+    not asserted), and the lower-frame stiffness alone sets the mean."""
     r = _run(STUDIES / "dsa380_sobol.yaml", tmp_path)["result"]["speeds"]["300"]
-    assert r["ranking"][:2] == ["pantograph.lower_frame.damping", "pantograph.lower_frame.mass"]
     names = [p["path"] for p in yaml.safe_load((STUDIES / "dsa380_sobol.yaml").read_text())["parameters"]]
+    st, conf = r["std"]["ST"], r["std"]["ST_conf"]
+    c1 = names.index("pantograph.lower_frame.damping")
+    assert r["ranking"][0] == "pantograph.lower_frame.damping"
+    assert all(st[c1] - conf[c1] > st[i] + conf[i] for i in range(len(names)) if i != c1), (st, conf)
     st_mean = r["mean"]["ST"]
     assert int(np.argmax(st_mean)) == names.index("pantograph.lower_frame.stiffness")
 
