@@ -13,6 +13,9 @@ droppers:
   compression_stiffness: 0.0
   linear_mass: 0.0             # uncertain: droppers taken massless
 clamps: {messenger_mass: 0.195, contact_mass: 0.165}   # uncertain (benchmark values)
-steady_arm: {mass: 1.0, stiffness: 0.0}                # uncertain: values differ between reproductions
+steady_arm: {mass: 1.0, stiffness: 0.0, holds_design_height: true}   # mass, spring uncertain: values differ between
+    # reproductions; the static CW is at its design height at the steady arm (registration
+    # point), its reaction a static unknown (false: the wire hangs 9.2 mm low there, and
+    # sigma at 250 km/h leaves its range, docs/VALIDATION.md)
 messenger_support: {stiffness: null}                   # uncertain: rigid; reproductions use up to 5e4 N/m
 damping: {alpha: 0.0125, beta: 1.0e-4}                 # uncertain: Rayleigh coefficients of the wires
