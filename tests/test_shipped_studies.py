@@ -179,7 +179,7 @@ def test_stitch_model_findings(tmp_path):
         assert [k[s] for s in steps] == sorted(k[s] for s in steps), (v, k)
 
 
-# The 300 km/h FE GA (26 minutes) and the reduced FE recommendation (12 minutes) are the
+# The 300 km/h FE GA (15 minutes) and the reduced FE recommendation (13 minutes) are the
 # earlier FE cross-checks of the modal optimisation: only dry-run here (docs/FINDINGS.md has
 # their measured results and timings).
 @pytest.mark.slow
