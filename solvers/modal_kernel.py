@@ -43,7 +43,7 @@ import numba as nb
 import numpy as np
 
 from .newmark import (PENALTY, contact_check, contact_row, locate, newmark_constants, pantograph_correct,
-                      pantograph_predict, solve_forces)
+                      pantograph_predict, penetration_rate, solve_forces)
 
 FAST = {"reassoc", "contract"}   # lets the dot products vectorise
 
@@ -317,7 +317,6 @@ def integrate(w2, delta, Ud, Ud32, ud_norm, d_T0, d_k, d_ratio, beta_d,
             delta0[b, i] = F_up[b, i] / kc if law == PENALTY else (F_up[b, i] / kc) ** (1.0 / expo)
             force[b, i, 0] = F_up[b, i] if x_start[i] >= 0.0 else 0.0
     delta_prev = delta0.copy()
-    ddelta_prev = np.zeros((B, P))
     v_imp = np.full((B, P), v_min)
     in_contact = np.ones((B, P), np.bool_)
     slack = np.zeros((B, nd), np.bool_)
@@ -472,7 +471,7 @@ def integrate(w2, delta, Ud, Ud32, ud_norm, d_T0, d_k, d_ratio, beta_d,
                     if kind[r] == 0:
                         i = eid[r]
                         dg, rr = contact_row(law, kc, expo, restitution, v_imp[b, i], dt, dlin[b, i],
-                                             delta_prev[b, i], ddelta_prev[b, i], damp)
+                                             delta_prev[b, i], damp)
                         A[r, r] += dg + Kinv_p[b, i, 0, 0]
                         rhs[r] = gstar[b, i] + rr
                     else:
@@ -569,11 +568,9 @@ def integrate(w2, delta, Ud, Ud32, ud_norm, d_T0, d_k, d_ratio, beta_d,
                         hgt += _g(0, i, kind[r], eid[r], gcc, gx, gdc, gdcf, Gf_dd) * lam[r]
                     height[b, i, step] = hgt
                     dnew = ddel[b, i]
-                    ddnew = 2.0 / dt * (dnew - delta_prev[b, i]) - ddelta_prev[b, i]
                     if delta_prev[b, i] <= 0.0 and dnew > 0.0:
-                        v_imp[b, i] = max(abs(ddnew), v_min)
+                        v_imp[b, i] = max(abs(penetration_rate(dnew, delta_prev[b, i], dt)), v_min)
                     delta_prev[b, i] = dnew
-                    ddelta_prev[b, i] = ddnew
                     dlin[b, i] = dnew if dnew > 0.0 else delta0[b, i]
             if ns > 0:
                 _matvec4(phi_s, qb, sup[b, :, step], 0.0)

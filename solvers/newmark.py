@@ -71,7 +71,7 @@ def _contact_law(law, kc, expo, delta, ddelta, damp):
         return 0.0, 0.0
     if law == PENALTY:
         return kc * delta, kc
-    # Hunt-Crossley / Lankarani-Nikravesh: K d^n (1 + D d'), d' = 2 (d - d_n)/dt - d'_n
+    # Hunt-Crossley / Lankarani-Nikravesh: K d^n (1 + D d'), d' = penetration_rate(d, d_n, dt)
     dn = kc * delta ** expo
     fac = 1.0 + damp[0] * ddelta
     if fac <= 0.0:
@@ -146,12 +146,22 @@ def locate(xp, cw_x, e, w):
 
 
 @nb.njit(cache=True)
-def contact_row(law, kc, expo, restitution, v_imp, dt, dlin, delta_prev, ddelta_prev, damp):
+def penetration_rate(delta, delta_prev, dt):
+    """Rate of the contact penetration over a step, for the Hunt-Crossley damping term and
+    the impact velocity: a backward difference. (The trapezoidal rate of the Newmark scheme,
+    2 (d - d_n)/dt - d'_n, has a pole at -1: any kink in the penetration left an alternating
+    +-component that never decayed, +-2 m/s for a 1 mm jump at dt = 1 ms, and it clipped the
+    force of a persistent contact; docs/FINDINGS.md, seed 003.)"""
+    return (delta - delta_prev) / dt
+
+
+@nb.njit(cache=True)
+def contact_row(law, kc, expo, restitution, v_imp, dt, dlin, delta_prev, damp):
     """(diagonal term, right-hand side) of a closed contact's row, the law linearised at dlin
     (exact for the penalty law; Newton for Hunt-Crossley)."""
     damp[0] = 3.0 * (1.0 - restitution * restitution) / (4.0 * v_imp)
-    damp[1] = 2.0 / dt
-    dd = 2.0 / dt * (dlin - delta_prev) - ddelta_prev
+    damp[1] = 1.0 / dt   # d(rate)/d(delta)
+    dd = penetration_rate(dlin, delta_prev, dt)
     f0, tg = _contact_law(law, kc, expo, max(dlin, 1e-12), dd, damp)
     if tg <= 0.0:   # separating faster than the damping law allows: no force
         tg = 1e-9 * kc
@@ -214,7 +224,6 @@ def integrate(Mb, Kb, Lf, df, Z, alpha, beta_r,
             delta0[i] = (F_up[i] / kc) ** (1.0 / expo)
         force[i, 0] = F_up[i] if x_start[i] >= 0.0 else 0.0
     delta_prev = delta0.copy()
-    ddelta_prev = np.zeros(P)
     v_imp = np.full(P, v_min)
     in_contact = np.ones(P, np.bool_)
     slack = np.zeros(nd, np.bool_)
@@ -319,8 +328,7 @@ def integrate(Mb, Kb, Lf, df, Z, alpha, beta_r,
                     A[c, r] = g
                 if el_kind[r] == 0:
                     i = el_id[r]
-                    dg, rr = contact_row(law, kc, expo, restitution, v_imp[i], dt, dlin[i], delta_prev[i],
-                                         ddelta_prev[i], damp)
+                    dg, rr = contact_row(law, kc, expo, restitution, v_imp[i], dt, dlin[i], delta_prev[i], damp)
                     A[r, r] += dg + Kinv_p[i, 0, 0]
                     rhs[r] = gstar[i] + rr
                 else:
@@ -426,11 +434,9 @@ def integrate(Mb, Kb, Lf, df, Z, alpha, beta_r,
                         hgt += cw_[i, a] * u[cdof[i, a]]
                 height[i, step] = hgt
                 dnew = ddel[i]
-                ddnew = 2.0 / dt * (dnew - delta_prev[i]) - ddelta_prev[i]
                 if delta_prev[i] <= 0.0 and dnew > 0.0:
-                    v_imp[i] = max(abs(ddnew), v_min)
+                    v_imp[i] = max(abs(penetration_rate(dnew, delta_prev[i], dt)), v_min)
                 delta_prev[i] = dnew
-                ddelta_prev[i] = ddnew
                 dlin[i] = dnew if dnew > 0.0 else delta0[i]
         for s in range(sup_dof.size):
             sup[s, step] = u[sup_dof[s]]

@@ -44,6 +44,22 @@ def test_hunt_crossley_dissipation_changes_the_force():
     assert np.all(np.isfinite(b.force)) and np.abs(a.stats[0]["std"] - b.stats[0]["std"]) > 0.1
 
 
+def test_hunt_crossley_keeps_a_persistent_contact_closed():
+    """A contact that never opens under the penalty law must not open under Hunt-Crossley with
+    e = 0.5 either: the law clips its force only when the penetration opens faster than
+    4 v_imp / (3 (1 - e^2)) = 1.8 m/s (v_imp = 1 m/s), while the head moves at well under
+    0.5 m/s over the analysis window. (The trapezoidal penetration rate used before rang after every kink and gave
+    18 % false contact loss on this run.)"""
+    run = small_run()
+    a = fe.simulate(SMALL, [PANTO2], ContactParams(), run)
+    b = fe.simulate(SMALL, [PANTO2], ContactParams(law="hunt_crossley", exponent=1.5, stiffness=7.9e5,
+                                                   restitution=0.5, min_impact_velocity=1.0), run)
+    sel = (b.x[0] >= run.window[0]) & (b.x[0] <= run.window[1])
+    head_speed = np.abs(np.gradient(b.stages[0, 0], run.time_step))[sel]
+    assert a.stats[0]["contact_loss_pct"] == 0.0 and head_speed.max() < 0.5
+    assert b.stats[0]["contact_loss_pct"] == 0.0
+
+
 @pytest.fixture(scope="module")
 def en50318_300():
     run = RunParams(speed=300 / 3.6, time_step=1e-3, element_length=0.5, window=(240.0, 360.0),
