@@ -50,6 +50,17 @@ def hermite(xi: float, l: float) -> np.ndarray:
                      3 * xi**2 - 2 * xi**3, l * (-xi**2 + xi**3)])
 
 
+def wire_weights(xs: np.ndarray, wdof: np.ndarray, tdof: np.ndarray, x: float) -> tuple[np.ndarray, np.ndarray]:
+    """(DOFs, Hermite weights) interpolating a wire's displacement at x, from its nodes ``xs``
+    and their w / rotation DOFs (-1: fixed, dropped)."""
+    e = int(np.clip(np.searchsorted(xs, x, side="right") - 1, 0, xs.size - 2))
+    le = xs[e + 1] - xs[e]
+    dofs = np.array([wdof[e], tdof[e], wdof[e + 1], tdof[e + 1]])
+    N = hermite((x - xs[e]) / le, le)
+    keep = dofs >= 0
+    return dofs[keep], N[keep]
+
+
 def beam_triplets(x: np.ndarray, wdof: np.ndarray, tdof: np.ndarray, wire):
     """COO triplets (rows, cols, K values, M values) of a wire through nodes x; DOF -1 = fixed."""
     rows, cols, kv, mv = [], [], [], []
@@ -143,19 +154,9 @@ class FEModel:
     def damping(self) -> tuple[float, float]:
         return self.params.rayleigh_alpha, self.params.rayleigh_beta
 
-    def contact_element(self, x: float) -> tuple[int, float, float]:
-        """(element index, xi, element length) of the CW element holding x."""
-        e = int(np.clip(np.searchsorted(self.cw_x, x, side="right") - 1, 0, self.cw_x.size - 2))
-        le = self.cw_x[e + 1] - self.cw_x[e]
-        return e, (x - self.cw_x[e]) / le, le
-
     def cw_shape_vector(self, x: float) -> tuple[np.ndarray, np.ndarray]:
         """(DOFs, weights) interpolating the CW displacement at x (fixed DOFs dropped)."""
-        e, xi, le = self.contact_element(x)
-        dofs = np.array([self.cw_w[e], self.cw_t[e], self.cw_w[e + 1], self.cw_t[e + 1]])
-        N = hermite(xi, le)
-        keep = dofs >= 0
-        return dofs[keep], N[keep]
+        return wire_weights(self.cw_x, self.cw_w, self.cw_t, x)
 
 
 def assemble(p: CatenaryParams, element_length: float, dropper_lengths: np.ndarray | None = None,

@@ -15,7 +15,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from . import fe, statics
-from .catenary_fe import MW, FEModel, assemble, hermite
+from .catenary_fe import MW, FEModel, assemble, wire_weights
 from .params import CatenaryParams, StitchSimplificationParams
 
 
@@ -63,13 +63,10 @@ class Structure:
         weights (a unit upward force there, as a load vector)."""
         rows, cols, vals = [], [], []
         for c, xi in enumerate(np.atleast_1d(np.asarray(x, float))):
-            e = int(np.clip(np.searchsorted(self.cw_x, xi, side="right") - 1, 0, self.cw_x.size - 2))
-            le = self.cw_x[e + 1] - self.cw_x[e]
-            dofs = np.array([self.cw_w[e], self.cw_t[e], self.cw_w[e + 1], self.cw_t[e + 1]])
-            keep = dofs >= 0
-            rows += list(dofs[keep])
-            cols += [c] * int(keep.sum())
-            vals += list(hermite((xi - self.cw_x[e]) / le, le)[keep])
+            dofs, N = wire_weights(self.cw_x, self.cw_w, self.cw_t, xi)
+            rows += list(dofs)
+            cols += [c] * dofs.size
+            vals += list(N)
         return sp.csc_matrix((vals, (rows, cols)), shape=(self.K.shape[0], c + 1))
 
     def damping_matrix(self) -> sp.csr_matrix:
@@ -116,13 +113,7 @@ def from_fe(m: FEModel, st: statics.StaticState, dampers=()) -> Structure:
 
 def wire_shape(m: FEModel, wire: int, x: float) -> tuple[np.ndarray, np.ndarray]:
     """(DOFs, Hermite weights) of the displacement of ``wire`` at x (fixed DOFs dropped)."""
-    xs = m.wire_x[wire]
-    e = int(np.clip(np.searchsorted(xs, x, side="right") - 1, 0, xs.size - 2))
-    le = xs[e + 1] - xs[e]
-    dofs = np.array([m.wire_w[wire][e], m.wire_t[wire][e], m.wire_w[wire][e + 1], m.wire_t[wire][e + 1]])
-    N = hermite((x - xs[e]) / le, le)
-    keep = dofs >= 0
-    return dofs[keep], N[keep]
+    return wire_weights(m.wire_x[wire], m.wire_w[wire], m.wire_t[wire], x)
 
 
 def _simplified_fe(base: CatenaryParams, s: StitchSimplificationParams, h: float,
