@@ -146,16 +146,7 @@ def simplified_stitch(cat: CatenaryParams, s: StitchSimplificationParams, h: flo
     if s.spacing >= cat.span_length:
         raise ValueError(f"stitch spacing d_S = {s.spacing} m must be shorter than a span ({cat.span_length} m)")
     base = dataclasses.replace(cat, stitch=None, messenger_support_stiffness=1.0)
-    m, dampers = _simplified_fe(base, s, h)
-    st = statics._solve_static(m)
-    if cat.dropper_linear_mass != 0.0 or cat.dropper_stiffness is None:
-        for _ in range(4):   # dropper lengths set their mass / stiffness: fixed point as statics.build
-            m, dampers = _simplified_fe(base, s, h, dropper_lengths=st.dropper_length)
-            new = statics._solve_static(m)
-            done = np.max(np.abs(new.dropper_length - st.dropper_length)) < 1e-6
-            st = new
-            if done:
-                break
+    m, st, dampers = statics.settle(base, lambda lengths: _simplified_fe(base, s, h, dropper_lengths=lengths))
     out = from_fe(m, st, dampers)
     out.dropper_ratio = _ratio(cat, m.dropper_k)
     return out

@@ -80,20 +80,28 @@ def _solve_static(m: FEModel) -> StaticState:
                        cw_w=cw_w, cw_t=u[m.cw_t])
 
 
-def build(p: CatenaryParams, element_length: float, iterations: int = 4) -> tuple[FEModel, StaticState]:
-    """Assemble and find the static state. Dropper lengths enter the dropper mass and (for
-    EA-defined droppers) the stiffness, so assembly and statics are iterated to a fixed point."""
-    m = assemble(p, element_length)
+def settle(p: CatenaryParams, make, iterations: int = 4):
+    """(model, static state, extra) at the fixed point of assembly and statics. Dropper
+    lengths enter the dropper mass and (for EA-defined droppers) the stiffness, so
+    ``make(dropper_lengths or None) -> (FEModel, extra)`` and the static solve are iterated
+    until the lengths stop moving (1 um); with massless fixed-stiffness droppers once is exact."""
+    m, extra = make(None)
     st = _solve_static(m)
     if p.dropper_linear_mass == 0.0 and p.dropper_stiffness is not None:
-        return m, st
+        return m, st, extra
     for _ in range(iterations):
-        m = assemble(p, element_length, dropper_lengths=st.dropper_length)
+        m, extra = make(st.dropper_length)
         new = _solve_static(m)
         done = np.max(np.abs(new.dropper_length - st.dropper_length)) < 1e-6
         st = new
         if done:
             break
+    return m, st, extra
+
+
+def build(p: CatenaryParams, element_length: float, iterations: int = 4) -> tuple[FEModel, StaticState]:
+    """Assemble and find the static state (``settle``)."""
+    m, st, _ = settle(p, lambda lengths: (assemble(p, element_length, dropper_lengths=lengths), None), iterations)
     return m, st
 
 
