@@ -233,6 +233,19 @@ def dia_matvec2(D1, x1, D2, x2, y):
             y[i + k] += D1[k, i] * x1[i] + D2[k, i] * x2[i]
 
 
+@nb.njit(cache=True)
+def dia_matvec_add(D, x, y):
+    """y += A x for a symmetric band matrix stored by diagonals, D[k, i] = A[i, i + k]."""
+    q, n = D.shape
+    for i in range(n):
+        y[i] += D[0, i] * x[i]
+    for k in range(1, q):
+        for i in range(n - k):
+            y[i] += D[k, i] * x[i + k]
+        for i in range(n - k):
+            y[i + k] += D[k, i] * x[i]
+
+
 def to_general(U: np.ndarray) -> np.ndarray:
     """General band storage ``A[i, k] = A_{i, i + k - p}`` (k = 0..2p) of a symmetric band ``U``."""
     n, q = U.shape

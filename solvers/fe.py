@@ -1,5 +1,9 @@
 """Finite-element pantograph-catenary simulation: the Newmark factorisation of a catenary
-(cached), and a run on it (``newmark.integrate``), returned as a ``results.Result``."""
+(cached), and a run on it (``newmark.integrate``), returned as a ``results.Result``.
+
+The catenary is the FE assembly (stitch wire, if any, modelled directly) or, given
+``stitch``, seed 000's simplified stitch (``solvers.stitch_simplified``, the same assembly the
+modal solver reduces), whose dampers C'_s are the discrete part C_d of the damping."""
 from __future__ import annotations
 
 import time
@@ -8,11 +12,11 @@ from functools import lru_cache
 
 import numpy as np
 
-from . import banded, lines, newmark, pantograph
+from . import banded, lines, newmark, pantograph, stitch_simplified
 from .active_set import MAX_ITERATIONS
 from .catenary_fe import FEAssembly
 from .contact import HUNT_CROSSLEY, PENALTY
-from .params import CatenaryParams, ContactParams, PantographParams, RunParams
+from .params import CatenaryParams, ContactParams, PantographParams, RunParams, StitchSimplificationParams
 from .results import Result, end_time, result
 from .statics import StaticState, built
 
@@ -25,6 +29,7 @@ class Prepared:
     static: StaticState
     Mb: np.ndarray      # M by diagonals: Mb[k, i] = M[i, i + k]
     Kb: np.ndarray      # K by diagonals, for the stiffness-proportional damping
+    Cb: np.ndarray      # discrete dampers C_d by diagonals ((0, n): none, Rayleigh damping only)
     Lf: np.ndarray
     df: np.ndarray
     Z: np.ndarray
@@ -33,32 +38,47 @@ class Prepared:
 
 @lru_cache(maxsize=8)
 def prepare(cat: CatenaryParams, element_length: float, dt: float,
-            beta: float = 0.25, gamma: float = 0.5) -> Prepared:
-    m, st = built(cat, element_length)
+            beta: float = 0.25, gamma: float = 0.5,
+            stitch: StitchSimplificationParams | None = None) -> Prepared:
+    """``stitch``: seed 000's simplified stitch instead of the stitch wire of ``cat``."""
+    if stitch is None:
+        m, st = built(cat, element_length)
+        dampers = []
+    else:
+        m, st, dampers = stitch_simplified.assemble_simplified(cat, stitch, element_length)
     t = time.perf_counter()
     alpha_r, beta_r = m.damping
     a0 = 1.0 / (beta * dt * dt)
     a1 = gamma / (beta * dt)
     C = alpha_r * m.M + beta_r * m.K   # classical Rayleigh damping; a slack dropper loses its k and c
     Keff = m.K + a0 * m.M + a1 * C
+    if dampers:   # + a1 C_d: the discrete dampers (none: K_eff as it always was, bit for bit)
+        Cd = stitch_simplified.damping_matrix(m.n, dampers)
+        Keff = Keff + a1 * Cd
     p = banded.bandwidth(Keff)
     Lf, df = banded.ldl_factor(banded.to_band(Keff, p))
     Z = banded.local_inverse(Lf, df)
     Mb = np.ascontiguousarray(banded.to_band(m.M, p).T)
     Kb = np.ascontiguousarray(banded.to_band(m.K, p).T)
-    return Prepared(m, st, Mb, Kb, Lf, df, Z, time.perf_counter() - t)
+    Cb = np.ascontiguousarray(banded.to_band(Cd, p).T) if dampers else np.zeros((0, m.n))
+    return Prepared(m, st, Mb, Kb, Cb, Lf, df, Z, time.perf_counter() - t)
 
 
 def simulate(cat: CatenaryParams, pantos: list[PantographParams], contact: ContactParams,
-             run: RunParams, max_iterations: int = MAX_ITERATIONS) -> Result:
+             run: RunParams, max_iterations: int = MAX_ITERATIONS,
+             stitch: StitchSimplificationParams | None = None) -> Result:
     """``max_iterations``: cap on the active-set / Newton iterations of a step; ``info``
     counts the steps that reached it unconverged (``unconverged_steps``) and the most
-    iterations a step took (``max_active_set_iterations``)."""
+    iterations a step took (``max_active_set_iterations``). ``stitch``: seed 000's simplified
+    stitch instead of the stitch wire of ``cat`` (``prepare``)."""
     t_start = time.perf_counter()
     hits, built_hits = prepare.cache_info().hits, built.cache_info().hits
-    prep = prepare(cat, run.element_length, run.time_step, run.newmark_beta, run.newmark_gamma)
+    args = (cat, run.element_length, run.time_step, run.newmark_beta, run.newmark_gamma)
+    # without ``stitch`` the cache key is the one it always was (a direct ``prepare`` call's)
+    prep = prepare(*args) if stitch is None else prepare(*args, stitch=stitch)
     fresh = prepare.cache_info().hits == hits           # factorised in this call
-    fresh_model = fresh and built.cache_info().hits == built_hits   # assembled in this call
+    # assembled in this call (the simplified stitch is assembled with every factorisation)
+    fresh_model = fresh and (stitch is not None or built.cache_info().hits == built_hits)
     m, st = prep.model, prep.static
     P = run.n_pantographs
     dt = run.time_step
@@ -73,7 +93,7 @@ def simulate(cat: CatenaryParams, pantos: list[PantographParams], contact: Conta
     alpha_r, beta_r = m.damping
     t_loop = time.perf_counter()
     force, height, stages, sup, slack_steps, iters, unconverged = newmark.integrate(
-        prep.Mb, prep.Kb, prep.Lf, prep.df, prep.Z, alpha_r, beta_r,
+        prep.Mb, prep.Kb, prep.Cb, prep.Lf, prep.df, prep.Z, alpha_r, beta_r,
         m.cw_x, m.cw_w, m.cw_t, st.cw_w, st.cw_t,
         m.dropper_cw, m.dropper_top, m.dropper_k, beta_r * m.dropper_k, st.dropper_force, ratio,
         m.support_cw,

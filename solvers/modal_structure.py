@@ -3,19 +3,19 @@
 - the overhead catenary from the FE assembly and statics (stitch wire, if any, modelled
   directly: its modes come from the same assembly);
 - seed 000's simplified stitch: the stitch wire folded into the messenger, whose support at
-  each interior mast is replaced by two spring-dampers K'_s, C'_s a distance d_S apart;
+  each interior mast is replaced by two spring-dampers K'_s, C'_s a distance d_S apart
+  (assembled by ``solvers.stitch_simplified``, which the FE solver shares);
 - the conductor rail (``solvers.rigid`` builds it).
 """
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
 
-from . import statics
-from .catenary_fe import MW, FEAssembly, assemble, wire_weights
+from . import statics, stitch_simplified
+from .catenary_fe import FEAssembly, wire_weights
 from .params import CatenaryParams, StitchSimplificationParams
 
 
@@ -74,11 +74,6 @@ class Structure:
         return (self.alpha * self.M + self.beta * self.K + B @ sp.diags(self.damp_s) @ B.T).tocsr()
 
 
-def _outer(dofs, wts, n) -> sp.csr_matrix:
-    r, c = np.meshgrid(dofs, dofs, indexing="ij")
-    return sp.coo_matrix((np.outer(wts, wts).ravel(), (r.ravel(), c.ravel())), shape=(n, n)).tocsr()
-
-
 def _ratio(cat: CatenaryParams, k: np.ndarray) -> np.ndarray:
     cp = cat.dropper_compression_stiffness
     return np.minimum(cp / k, 1.0) if cp > 0 else np.zeros(k.size)
@@ -116,37 +111,9 @@ def wire_shape(m: FEAssembly, wire: int, x: float) -> tuple[np.ndarray, np.ndarr
     return wire_weights(m.wire_x[wire], m.wire_w[wire], m.wire_t[wire], x)
 
 
-def _simplified_fe(base: CatenaryParams, s: StitchSimplificationParams, h: float,
-                   dropper_lengths=None) -> tuple[FEAssembly, list]:
-    """Assemble the stitch-free catenary with free messenger supports, then add the two
-    spring(-damper)s at x_s -+ d_S/2 of every interior support."""
-    m = assemble(base, h, dropper_lengths=dropper_lengths)
-    n = m.n
-    K_w = m.K_wires.tolil()
-    mw_x = m.wire_x[MW]
-    unit = base.messenger_support_stiffness  # placeholder spring that freed the support DOF
-    for xs in m.layout.supports[1:-1]:
-        i = int(np.argmin(np.abs(mw_x - xs)))
-        K_w[m.wire_w[MW][i], m.wire_w[MW][i]] -= unit
-    K_w = K_w.tocsr()
-    dampers = []
-    for xs in m.layout.supports[1:-1]:
-        for x in (xs - s.spacing / 2, xs + s.spacing / 2):
-            dofs, N = wire_shape(m, MW, x)
-            K_w = K_w + s.stiffness * _outer(dofs, N, n)
-            if s.damping > 0:
-                dampers.append((dofs, N, s.damping))
-    K = K_w + (m.K - m.K_wires)
-    return dataclasses.replace(m, K=K.tocsr(), K_wires=K_w.tocsr()), dampers
-
-
 def simplified_stitch(cat: CatenaryParams, s: StitchSimplificationParams, h: float) -> Structure:
-    if cat.stitch is None:
-        raise ValueError("the stitch simplification needs a catenary with a stitch wire")
-    if s.spacing >= cat.span_length:
-        raise ValueError(f"stitch spacing d_S = {s.spacing} m must be shorter than a span ({cat.span_length} m)")
-    base = dataclasses.replace(cat, stitch=None, messenger_support_stiffness=1.0)
-    m, st, dampers = statics.settle(base, lambda lengths: _simplified_fe(base, s, h, dropper_lengths=lengths))
+    """Seed 000's simplified stitch (``stitch_simplified``, the assembly the FE solver shares)."""
+    m, st, dampers = stitch_simplified.assemble_simplified(cat, s, h)
     out = from_fe(m, st, dampers)
     out.dropper_ratio = _ratio(cat, m.dropper_k)
     return out

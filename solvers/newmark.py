@@ -20,7 +20,7 @@ import numba as nb
 import numpy as np
 
 from .active_set import MAX_ITERATIONS, settle
-from .banded import dia_matvec2, ldl_solve
+from .banded import dia_matvec2, dia_matvec_add, ldl_solve
 from .contact import contact_advance, locate, static_penetration
 from .pantograph import contact_point, pantograph_correct, pantograph_predict
 from .timestep import newmark_constants
@@ -59,7 +59,7 @@ def _history(k, u, v, acc, alpha, beta_r, a0, a1, a2, a3, a4, a5, t1, t2):
 
 
 @nb.njit(cache=True)
-def integrate(Mb, Kb, Lf, df, Z, alpha, beta_r,
+def integrate(Mb, Kb, Cb, Lf, df, Z, alpha, beta_r,
               cw_x, cw_w, cw_t, cw_w0, cw_t0,
               d_cw, d_top, d_k, d_c, d_T0, d_ratio,
               sup_dof,
@@ -74,7 +74,12 @@ def integrate(Mb, Kb, Lf, df, Z, alpha, beta_r,
     Pantographs as linear forms (``pantograph.NewmarkArrays``): contact vector ``cvec``,
     ``Kc`` = K_eff^-1 c, ``head`` = c . K_eff^-1 c; base motion ``zb``, ``zbd`` (P, nsteps + 1)
     through ``kb``, ``cb``; ``irr`` (P, nsteps + 1) the contact wire's height offset at each
-    step's contact point (raises the wire: less penetration). (P, 0) arrays: none."""
+    step's contact point (raises the wire: less penetration). (P, 0) arrays: none.
+
+    ``Cb``: the discrete dampers' matrix C_d by diagonals (seed 000's simplified stitch), the
+    non-Rayleigh part of C = alpha M + beta_r K + C_d (K_eff holds a1 C_d already); its
+    predictor term C_d x2 is added to the history's product; a (0, n) array: none, and the
+    step is the Rayleigh-only one unchanged."""
     n = Mb.shape[1]
     W = Z.shape[1] - 1
     P = Mp.shape[0]
@@ -89,6 +94,8 @@ def integrate(Mb, Kb, Lf, df, Z, alpha, beta_r,
     t1 = np.zeros(n)
     t2 = np.zeros(n)
     r1 = np.zeros(n)
+    has_cd = Cb.shape[0] > 0
+    x2 = np.zeros(n if has_cd else 0)
     z = np.zeros((P, S))
     zd = np.zeros((P, S))
     zdd = np.zeros((P, S))
@@ -175,6 +182,10 @@ def integrate(Mb, Kb, Lf, df, Z, alpha, beta_r,
         t = step * dt
         # ---------------- catenary predictor
         dia_matvec2(Mb, t1, Kb, t2, r1)
+        if has_cd:   # + C_d x2, x2 = a1 u + a4 v + a5 a of the state at the start of the step
+            for k in range(n):
+                x2[k] = a1 * u[k] + a4 * v[k] + a5 * acc[k]
+            dia_matvec_add(Cb, x2, r1)
         ldl_solve(Lf, df, r1, us)
         # droppers as Kelvin-Voigt elements (k, c): with the Newmark velocity, the force
         # T0 + k e + c e' at the end of the step is keff_j e + off_j in the extension e
