@@ -122,7 +122,7 @@ class RunParams:
 
 @dataclass(frozen=True)
 class StitchSimplificationParams:
-    """Seed 000's stitch model for the modal solver: the stitch wire is folded into the
+    """Seed 000's stitch model (FE and modal solvers): the stitch wire is folded into the
     messenger, whose support is replaced by two spring-dampers ``spacing`` apart."""
 
     spacing: float = 19.0          # m, d_S

@@ -54,7 +54,7 @@ def solver_inputs(case: Case):
 
 
 def _fe(case: Case):
-    return fe.simulate(convert.catenary_params(case.catenary), *solver_inputs(case))
+    return fe.simulate(convert.catenary_params(case.catenary), *solver_inputs(case), stitch=convert.stitch_params(case))
 
 
 def _modal(case: Case):
@@ -96,9 +96,6 @@ def route(case: Case) -> Route:
     if key == ("rigid", "fe"):
         raise ConfigError("the rigid catenary is solved by modal superposition: use solver.kind = modal "
                           "(--solver modal)")
-    if case.solver.kind == "fe" and case.catenary.stitch_simplification is not None:
-        raise ConfigError("catenary.stitch_simplification is a modal-solver model: use --solver modal, "
-                          "or remove it to model the stitch wire directly in FE")
     return ROUTES[key]
 
 

@@ -46,8 +46,18 @@ def test_catenary_kind_sections_are_checked():
         build_case(bad, "en50318-2002", 100.0)
 
 
-def test_stitch_simplification_is_refused_by_fe():
-    c = build_case("datong-xian-like", "dsa380", 300.0,
-                   overrides={"catenary.stitch_simplification": {"spacing": 19.0, "stiffness": 7e5}})
-    with pytest.raises(ConfigError, match="modal"):
-        sim.solve(c)
+STITCHED = {**SMALL, "name": "small-stitched", "spans": {"count": 4, "length": 30.0},
+            "stitch_wire": {"tension": 3500.0, "linear_mass": 0.31, "bending_stiffness": 10.0, "length": 12.0}}
+
+
+def test_stitch_simplification_runs_on_fe_and_modal():
+    """The same simplified-stitch case on both solvers: FE's sigma within 2 % of modal's at the
+    default 80 Hz cut-off (issue 3's sigma accuracy, test_modal.py's
+    ``test_default_modal_meets_the_issue_accuracy``; measured 0.3 %)."""
+    over = {"catenary.stitch_simplification": {"spacing": 13.0, "stiffness": 7e5, "damping": 2000.0},
+            "analysis.spans": [1, 3]}
+    out = {kind: sim.run_case(build_case(STITCHED, "en50318-2002", 300.0,
+                                         overrides={**FAST, **over, "solver.kind": kind}))["pantographs"][0]
+           for kind in ("fe", "modal")}
+    assert 0.0 < out["fe"]["std"] < float("inf")
+    assert abs(out["modal"]["std"] - out["fe"]["std"]) < 0.02 * out["fe"]["std"]

@@ -38,5 +38,6 @@ def main(args) -> int:
     print(f"  seed 000   d_S = {r['seed000_spacing_m']:7.3f} m   K'_s = {r['seed000_stiffness_N_per_m']:10.4g} N/m   "
           f"error rms {100 * r['seed000_rms_error']:5.2f} %  max {100 * r['seed000_max_error']:5.2f} %")
     print("use: --set catenary.stitch_simplification.spacing="
-          f"{r['spacing_m']:.3f} --set catenary.stitch_simplification.stiffness={r['stiffness_N_per_m']:.4g} --solver modal")
+          f"{r['spacing_m']:.3f} --set catenary.stitch_simplification.stiffness={r['stiffness_N_per_m']:.4g}"
+          "  (FE or --solver modal)")
     return 0

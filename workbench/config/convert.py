@@ -132,17 +132,23 @@ def run_params(case: Case) -> RunParams:
 DEFAULT_CUTOFF_HZ = {"overhead": 80.0, "rigid": 200.0}
 
 
+def stitch_params(case: Case) -> StitchSimplificationParams | None:
+    """Seed 000's simplified stitch of an overhead catenary (None: the stitch wire, if any, is
+    modelled directly); the FE and the modal solver take the same."""
+    c = case.catenary
+    if c.kind != "overhead" or c.stitch_simplification is None:
+        return None
+    ss = c.stitch_simplification
+    return StitchSimplificationParams(ss.spacing, ss.stiffness, ss.damping)
+
+
 def modal_params(case: Case) -> ModalParams:
     s, c = case.solver, case.catenary
     cutoff = s.cutoff_hz
     if cutoff is None and s.modes is None:
         cutoff = DEFAULT_CUTOFF_HZ[c.kind]
-    stitch = None
-    if c.kind == "overhead" and c.stitch_simplification is not None:
-        ss = c.stitch_simplification
-        stitch = StitchSimplificationParams(ss.spacing, ss.stiffness, ss.damping)
     return ModalParams(modes=s.modes, cutoff_hz=cutoff, static_correction=s.static_correction,
-                       dropper_modes=s.dropper_modes, stitch=stitch)
+                       dropper_modes=s.dropper_modes, stitch=stitch_params(case))
 
 
 def rigid_params(c: Catenary) -> tuple[RigidParams, HertzParams]:

@@ -277,7 +277,7 @@ class RayleighDamping(_Strict):
 
 
 class StitchSimplification(_Strict):
-    """Seed 000's model of the stitch wire for the modal solver: the stitch wire is folded
+    """Seed 000's model of the stitch wire (FE and modal solvers): the stitch wire is folded
     into the messenger, which is held by two spring-dampers a distance ``spacing`` apart."""
 
     spacing: float = Field(19.0, gt=0, le=40, description="distance d_S between the two springs [m]")
@@ -349,7 +349,7 @@ class Catenary(_OmitEmpty):
     messenger_support: MessengerSupport = MessengerSupport()
     damping: RayleighDamping = RayleighDamping()
     stitch_simplification: Optional[StitchSimplification] = Field(
-        None, description="seed-000 stitch model (modal solver only); null = model the stitch wire directly"
+        None, description="seed-000 stitch model (FE and modal solvers); null = model the stitch wire directly"
     )
     irregularity: list[IrregularityComponent] = Field(
         default_factory=list,
