@@ -82,16 +82,17 @@ def fe_phase_rows(repeat: int = 5) -> list[dict]:
     prep = fe.prepare(cat, run.element_length, run.time_step, run.newmark_beta, run.newmark_gamma)
     b = np.random.default_rng(0).normal(size=prep.df.size)
     x, y = np.zeros_like(b), np.zeros_like(b)
+    L = prep.Lf[:, :prep.band + 1]     # the factor as computed, without the padding
     banded.ldl_solve(prep.Lf, prep.df, b, x)
-    banded.ldl_solve_general(prep.Lf, prep.df, b, y)
+    banded.ldl_solve_general(L, prep.df, b, y)
     t_new, t_gen = [], []
     for _ in range(7):
-        for f, out in ((banded.ldl_solve, t_new), (banded.ldl_solve_general, t_gen)):
+        for f, A, out in ((banded.ldl_solve, prep.Lf, t_new), (banded.ldl_solve_general, L, t_gen)):
             t = time.perf_counter()
             for _ in range(500):
-                f(prep.Lf, prep.df, b, x)
+                f(A, prep.df, b, x)
             out.append((time.perf_counter() - t) / 500)
-    rows.append({"name": f"banded substitution, FE step (n {b.size}, band {prep.Lf.shape[1] - 1}): "
+    rows.append({"name": f"banded substitution, FE step (n {b.size}, band {prep.band}): "
                          "registers vs general order", "per_call_us": 1e6 * min(t_new),
                  "ratio_vs_general": min(t_new) / min(t_gen), "same_result": bool(x.tobytes() == y.tobytes())})
     return rows

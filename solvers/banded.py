@@ -54,16 +54,30 @@ def ldl_factor(U):
     return L, d
 
 
+PADDED = 8   # half-bandwidth of the padded storage ``ldl_solve`` takes its fast path on
+
+
+def pad(L: np.ndarray) -> np.ndarray:
+    """``L`` with zero bands up to ``PADDED`` (unchanged if wider): the storage on which
+    ``ldl_solve`` runs its branch-free substitution. Zero bands add exact zeros only
+    (s - 0 * w = s), so the result is that of the unpadded factor."""
+    n, q = L.shape
+    if q - 1 >= PADDED:
+        return L
+    out = np.zeros((n, PADDED + 1))
+    out[:, :q] = L
+    return out
+
+
 @nb.njit(cache=True)
 def ldl_solve(L, d, b, x):
     """Solve (L D L^T) x = b; ``x`` may alias ``b``.
 
-    Half-bandwidths up to 8 (every catenary mesh here) take ``_ldl_solve_8``: the same
-    operations in the same order, bit for bit, with the band's last values held in
-    registers; about twice as fast (docs/PHYSICS.md, "Cost of a run")."""
-    p = L.shape[1] - 1
-    if p <= 8:
-        _ldl_solve_8(L, d, b, x, p)
+    A factor stored with exactly ``PADDED`` bands (``pad``: every catenary mesh here) takes
+    ``_ldl_solve_8``, the same operations in the same order with the band's last values held in
+    registers and no branch (docs/PHYSICS.md, "Cost of a run"); any other the general one."""
+    if L.shape[1] == PADDED + 1:
+        _ldl_solve_8(L, d, b, x)
     else:
         ldl_solve_general(L, d, b, x)
 
@@ -71,7 +85,8 @@ def ldl_solve(L, d, b, x):
 @nb.njit(cache=True)
 def ldl_solve_general(L, d, b, x):
     """``ldl_solve`` for any half-bandwidth: column-oriented forward sweep, a division pass,
-    row-oriented backward sweep (the reference order ``_ldl_solve_8`` keeps)."""
+    row-oriented backward sweep with the newest value last (the reference order
+    ``_ldl_solve_8`` keeps)."""
     n, q = L.shape
     p = q - 1
     for i in range(n):
@@ -83,63 +98,57 @@ def ldl_solve_general(L, d, b, x):
                 x[k + m] -= L[k, m] * xk
     for i in range(n):
         x[i] /= d[i]
-    for i in range(n - 1, -1, -1):  # backward
+    for i in range(n - 1, -1, -1):  # backward, m = p .. 1
         s = x[i]
-        for m in range(1, min(p, n - 1 - i) + 1):
+        for m in range(min(p, n - 1 - i), 0, -1):
             s -= L[i, m] * x[i + m]
         x[i] = s
 
 
 @nb.njit(cache=True)
-def _ldl_solve_8(L, d, b, x, p):
-    """``ldl_solve`` for half-bandwidth p <= 8, its operations in the same order: the
-    forward substitution row by row (row j subtracts L_{j,k} w_k for k = j - p .. j - 1,
-    zero w_k skipped, as the column-oriented sweep does), 1/d_i applied at the start of each
-    backward row (the separate division pass before), the backward sums m = 1 .. p. The last
-    p values of each sweep live in scalars (w1 = the latest) instead of being stored and
-    reloaded, which was the loop-carried latency of both sweeps."""
+def _ldl_solve_8(L, d, b, x):
+    """``ldl_solve`` on a factor stored with 8 bands (``pad``), its operations in the general
+    order: the forward substitution row by row (row j subtracts L_{j,k} w_k for k = j - 8 ..
+    j - 1, as the column-oriented sweep does; a zero w_k or a zero band adds an exact zero
+    where the sweep skips it), 1/d_i applied at the start of each backward row (the division
+    pass), the backward sums m = 8 .. 1. The last 8 values of each sweep live in scalars
+    (w1 = the latest) instead of being stored and reloaded, and both sweeps take the newest
+    value last, so a row waits on the previous one for one multiply-add. The backward sums
+    once ran m = 1 .. p (p dependent multiply-adds a row) and the rows tested their band:
+    this order and the padding made the solve about 0.5x as long (``python -m bench``). The
+    order moved the last bits: EN 50318:2002 contact forces by <= 1.4e-9 N, sigma by
+    <= 3e-11 N, inside the numerics fingerprint's round-off tolerance, so NUMERICS_VERSION and
+    the stored runs stand."""
     n = L.shape[0]
-    w1 = w2 = w3 = w4 = w5 = w6 = w7 = w8 = 0.0     # zero until set: skipped as zero
+    w1 = w2 = w3 = w4 = w5 = w6 = w7 = w8 = 0.0     # rows before the first: zero
     for j in range(n):
         s = b[j]
-        if p >= 8 and w8 != 0.0:
+        if j >= 8:
             s -= L[j - 8, 8] * w8
-        if p >= 7 and w7 != 0.0:
             s -= L[j - 7, 7] * w7
-        if p >= 6 and w6 != 0.0:
             s -= L[j - 6, 6] * w6
-        if p >= 5 and w5 != 0.0:
             s -= L[j - 5, 5] * w5
-        if p >= 4 and w4 != 0.0:
             s -= L[j - 4, 4] * w4
-        if p >= 3 and w3 != 0.0:
             s -= L[j - 3, 3] * w3
-        if p >= 2 and w2 != 0.0:
             s -= L[j - 2, 2] * w2
-        if p >= 1 and w1 != 0.0:
             s -= L[j - 1, 1] * w1
+        else:   # the first rows: the terms that exist
+            for k in range(8, 0, -1):
+                if j >= k:
+                    s -= L[j - k, k] * (w8, w7, w6, w5, w4, w3, w2, w1)[8 - k]
         x[j] = s
         w8, w7, w6, w5, w4, w3, w2, w1 = w7, w6, w5, w4, w3, w2, w1, s
-    y1 = y2 = y3 = y4 = y5 = y6 = y7 = y8 = 0.0
+    y1 = y2 = y3 = y4 = y5 = y6 = y7 = y8 = 0.0     # rows after the last: zero (so are their bands)
     for i in range(n - 1, -1, -1):
         s = x[i] / d[i]
-        r = min(p, n - 1 - i)
-        if r >= 1:
-            s -= L[i, 1] * y1
-        if r >= 2:
-            s -= L[i, 2] * y2
-        if r >= 3:
-            s -= L[i, 3] * y3
-        if r >= 4:
-            s -= L[i, 4] * y4
-        if r >= 5:
-            s -= L[i, 5] * y5
-        if r >= 6:
-            s -= L[i, 6] * y6
-        if r >= 7:
-            s -= L[i, 7] * y7
-        if r >= 8:
-            s -= L[i, 8] * y8
+        s -= L[i, 8] * y8
+        s -= L[i, 7] * y7
+        s -= L[i, 6] * y6
+        s -= L[i, 5] * y5
+        s -= L[i, 4] * y4
+        s -= L[i, 3] * y3
+        s -= L[i, 2] * y2
+        s -= L[i, 1] * y1
         x[i] = s
         y8, y7, y6, y5, y4, y3, y2, y1 = y7, y6, y5, y4, y3, y2, y1, s
 

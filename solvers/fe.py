@@ -30,10 +30,11 @@ class Prepared:
     Mb: np.ndarray      # M by diagonals: Mb[k, i] = M[i, i + k]
     Kb: np.ndarray      # K by diagonals, for the stiffness-proportional damping
     Cb: np.ndarray      # discrete dampers C_d by diagonals ((0, n): none, Rayleigh damping only)
-    Lf: np.ndarray
+    Lf: np.ndarray      # L of K_eff = L D L^T, stored with ``banded.PADDED`` bands (``banded.pad``)
     df: np.ndarray
     Z: np.ndarray
     factorisation_s: float = 0.0   # wall time of K_eff, its LDL^T and the band of its inverse
+    band: int = 0                  # half-bandwidth of K_eff
 
 
 @lru_cache(maxsize=8)
@@ -61,7 +62,7 @@ def prepare(cat: CatenaryParams, element_length: float, dt: float,
     Mb = np.ascontiguousarray(banded.to_band(m.M, p).T)
     Kb = np.ascontiguousarray(banded.to_band(m.K, p).T)
     Cb = np.ascontiguousarray(banded.to_band(Cd, p).T) if dampers else np.zeros((0, m.n))
-    return Prepared(m, st, Mb, Kb, Cb, Lf, df, Z, time.perf_counter() - t)
+    return Prepared(m, st, Mb, Kb, Cb, banded.pad(Lf), df, Z, time.perf_counter() - t, p)
 
 
 def simulate(cat: CatenaryParams, pantos: list[PantographParams], contact: ContactParams,
@@ -110,7 +111,7 @@ def simulate(cat: CatenaryParams, pantos: list[PantographParams], contact: Conta
               "factorisation": prep.factorisation_s if fresh else 0.0,
               "time_loop": t_post - t_loop}
     res = result(force, height, stages, sup, x_start, run, m.cw_x, st.cw_w, m.support_x, cat.span_length,
-                 t_start, {"dofs": m.n, "band": int(prep.Lf.shape[1] - 1),
+                 t_start, {"dofs": m.n, "band": prep.band,
                             "inverse_band": int(prep.Z.shape[1] - 1), "steps": nsteps,
                             "slack_steps": int(slack_steps), "max_active_set_iterations": int(iters),
                             "unconverged_steps": int(unconverged)})

@@ -29,9 +29,10 @@ def test_factor_solve_matvec_match_dense():
 
 
 def test_register_substitution_is_bit_identical_to_the_general_one():
-    """``ldl_solve`` (band values in registers for p <= 8) against the column-oriented
-    reference order, byte for byte, with zero runs in the right-hand side (skipped terms)
-    and small n (rows near both ends), aliasing included."""
+    """``ldl_solve`` (band values in registers on the padded factor, p <= 8) against the
+    column-oriented reference order on the factor as computed, byte for byte, with zero runs
+    in the right-hand side (terms the reference skips) and small n (rows near both ends),
+    aliasing included; p > 8 stays on the reference path."""
     for p in range(0, 11):
         for n in (1, 3, p + 1, 40):
             A = random_spd_band(n=n, p=min(p, max(n - 1, 0)), seed=p + n)
@@ -41,12 +42,17 @@ def test_register_substitution_is_bit_identical_to_the_general_one():
             b[n // 3: n // 2] = 0.0
             b[-1:] = -0.0
             x, y = np.zeros(n), np.zeros(n)
-            banded.ldl_solve(L, d, b, x)
+            Lp = banded.pad(L)
+            assert Lp.shape[1] == max(banded.PADDED, L.shape[1] - 1) + 1
+            banded.ldl_solve(Lp, d, b, x)
             banded.ldl_solve_general(L, d, b, y)
-            assert x.tobytes() == y.tobytes(), (p, n)
+            # every value bit for bit; only the sign of an exact zero may differ (the fast
+            # path adds the +0 terms the reference skips: -0 - (-0) = +0), and a signed zero
+            # changes nothing it enters (a * (-0) + c = c)
+            assert np.array_equal(x, y) and x[x != 0].tobytes() == y[y != 0].tobytes(), (p, n)
             z = b.copy()
-            banded.ldl_solve(L, d, z, z)
-            assert z.tobytes() == y.tobytes(), (p, n)
+            banded.ldl_solve(Lp, d, z, z)
+            assert np.array_equal(z, y) and z[z != 0].tobytes() == y[y != 0].tobytes(), (p, n)
 
 
 def test_band_inverse_is_exact_inside_the_band():
