@@ -100,7 +100,7 @@ def fe_phase_rows(repeat: int = 5) -> list[dict]:
 
 def main() -> int:
     rows = fe_rows() + fe_phase_rows()
-    for extra in ("bench.modal",):
+    for extra in ("bench.modal", "bench.solver_plan"):
         try:
             mod = importlib.import_module(extra)
         except ModuleNotFoundError:

@@ -21,6 +21,7 @@ _API = {
     "Contact": "config.schema", "Operation": "config.schema", "Solver": "config.schema",
     "Study": "studies.spec", "Parameter": "studies.spec", "ModelSpec": "studies.spec",
     "Objective": "studies.spec", "Calibration": "studies.spec", "Execution": "studies.spec",
+    "StudySolver": "studies.spec",
     "ConfigError": "config",
 }
 __all__ = ["__version__", *_API]

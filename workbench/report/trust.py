@@ -1,6 +1,7 @@
-"""The section a reader checks before believing the rest: failed runs and plausibility warnings.
+"""The section a reader checks before believing the rest: failed runs, plausibility warnings and
+which solver ran the runs, and why.
 
-Reads ``summary.json`` (``failed_runs``, ``warnings``, ``nominal_checks``), ``failed_runs.json``
+Reads ``summary.json`` (``failed_runs``, ``warnings``, ``nominal_checks``, ``solver``), ``failed_runs.json``
 and the ``status``/``warnings`` columns of ``runs.parquet``; results written before these
 existed get a note saying so."""
 from __future__ import annotations
@@ -58,4 +59,26 @@ def section(res: Results) -> Section:
             nominal.append([speed, w.get("code", ""), (w.get("message", ""), "wrap")])
     if nominal:
         s.add(Table(["speed [km/h]", "warning", "nominal design"], nominal, caption="warnings of the nominal design"))
+    _solver(s, summary.get("solver") or {})
     return s
+
+
+def _solver(s: Section, solver: dict) -> None:
+    """Which solver ran how many runs, and why (``solver: {kind: auto}`` chooses per catenary)."""
+    runs = solver.get("runs") or {}
+    if not runs:
+        return
+    said = ", ".join(f"{'FE' if k == 'fe' else k} {n} runs" for k, n in sorted(runs.items()))
+    if solver.get("requested") != "auto":
+        s.add(Note(f"Solver: {said}, as the study asks (solver.kind: {solver.get('requested')})."))
+        return
+    s.add(Note(f"Solver chosen per catenary (solver.kind: auto): {said}. The modal solver runs a catenary "
+               "where its modal analysis pays for itself over that catenary's runs, FE elsewhere; the costs are "
+               "estimated before any run (docs/PERFORMANCE.md)."))
+    groups = solver.get("groups") or []
+    total = solver.get("groups_total", len(groups))
+    s.add(Table(["catenary", "runs", "solver", "why"],
+                [[(_values(g.get("values")) or "nominal", "wrap"), g.get("runs", 0),
+                  "FE" if g.get("solver") == "fe" else g.get("solver", ""), (g.get("reason", ""), "wrap")]
+                 for g in groups[:SHOWN]],
+                caption=f"first {min(SHOWN, len(groups))} of {total} catenaries" if total > len(groups[:SHOWN]) else ""))

@@ -95,6 +95,11 @@ class Context:
                     self.calibration.target(v)
                 except ConfigError as exc:
                     raise ConfigError(f"{source}: {exc}") from None
+        from .solver_plan import SolverPlan
+        self.solver_plan = SolverPlan(self)
+        for name, model in [(None, self.model), *self.scenario_models.items()]:
+            if model.is_simulation:
+                model.solver_kind = (lambda values, m=model, sc=name: self.solver_plan.kind(m, sc, values))
         self._runner = None
         self.rows: list[dict] = []     # one per (run asked for, pantograph); point = n-th run asked
         self.runs = self.hits = 0
@@ -164,7 +169,7 @@ class Context:
         evals = []
         cal_path = self.calibration.path if self.calibration else None
         self.session_keys.update(o.key for o in outcomes if not o.from_store)
-        for p, o in zip(points, outcomes):
+        for p, o, case in zip(points, outcomes, cases):
             o.from_store = o.from_store and o.key not in self.session_keys
             values = {q.path: p.values.get(q.path, self.model.base.get(q.path, q.nominal)) for q in self.params}
             if cal_path:
@@ -181,6 +186,7 @@ class Context:
                 self.warned.setdefault(o.key, {**where, "codes": sorted({w["code"] for w in warns})})
             if not record:
                 continue
+            self.solver_plan.count(self.model_for(p.scenario), p.scenario, p.values)
             self.runs += 1
             self.hits += o.from_store
             for j, raw in enumerate(ev.outputs):
@@ -190,6 +196,7 @@ class Context:
                                   "pantograph": j, **values, **outs, "from_store": bool(o.from_store),
                                   "wall_s": float(o.result.get("wall_s", 0.0)),
                                   "status": "failed" if error else "ok", "error": error,
+                                  **({"solver": case["solver"]["kind"]} if "solver" in case else {}),
                                   "warnings": ",".join(sorted({w["code"] for w in warns
                                                                if w.get("pantograph", j) == j})),
                                   **({"scenario": p.scenario} if self.study.scenarios else {}), **p.tags})

@@ -132,6 +132,10 @@ class SimulationModel(_Model):
                 validate(COMPONENTS[kind], self.components[kind], f"{source}: model.{kind}: {src}", f"{kind}.")
         self.extra = {k: getattr(study, k).model_dump(mode="json")
                       for k in ("solver", "analysis", "contact") if getattr(study, k) is not None}
+        self.extra.setdefault("solver", {"kind": "auto"})   # the studies' default (studies/solver_plan.py)
+        # the solver of a design point under solver.kind auto: set by the study's SolverPlan
+        # (values -> "fe" | "modal"); until then (the checks below) FE
+        self.solver_kind = None
         for path in study.model.overrides:
             try:
                 check_path(path)
@@ -181,13 +185,22 @@ class SimulationModel(_Model):
     def runner(self) -> SimulationRunner:
         return SimulationRunner()
 
-    def case(self, values: dict[str, float], speed: float, source: str | None = None) -> dict:
-        st = self.study
-        case = build_case(self.components["catenary"], self.components["pantograph"], speed,
+    def build(self, values: dict[str, float], speed: float, source: str | None = None,
+              solver_kind: str | None = None):
+        """The validated ``Case`` of these values at ``speed``; ``solver_kind`` in place of the
+        plan's choice under solver.kind auto."""
+        st, extra = self.study, self.extra
+        if extra["solver"].get("kind") == "auto":
+            kind = solver_kind or (self.solver_kind(values) if self.solver_kind is not None else "fe")
+            extra = {**extra, "solver": {**extra["solver"], "kind": kind}}
+        return build_case(self.components["catenary"], self.components["pantograph"], speed,
                           pantograph_count=st.pantographs.count, spacing=st.pantographs.spacing,
-                          overrides={**self.overrides, **values}, extra=self.extra,
+                          overrides={**self.overrides, **values}, extra=extra,
                           source=source or f"{self.source} (design point {values})")
-        return case.model_dump(mode="json")
+
+    def case(self, values: dict[str, float], speed: float, source: str | None = None,
+             solver_kind: str | None = None) -> dict:
+        return self.build(values, speed, source, solver_kind).model_dump(mode="json")
 
     def nominal(self, path: str) -> float | None:
         return get_path(self._nominal, path)

@@ -120,6 +120,15 @@ def describe(ctx: Context) -> str:
         ps = getattr(ctx.options, "pattern_search", None)
         after = (", then descent" + (" and pattern search" if ps.enabled else "")) if ps is not None else ""
         lines.append(f"GA phase: up to {ctx.kind.budget(ctx)} runs{after}; store {ctx.store.root}")
+    if ctx.model.is_simulation:
+        ctx.model.point_case({}, ctx.speeds[0])     # the nominal catenary's choice, at least
+        plan = ctx.solver_plan
+        line = plan.headline()
+        lines.append(line if line else f"solver {plan.requested} (given by the study)")
+        for g in list(plan.groups.values())[:10]:
+            if g.solver is not None:
+                lines.append(f"  {g.values or 'nominal catenary'}{f' [{g.scenario}]' if g.scenario else ''}: "
+                             f"{g.solver}: {g.reason}")
     return "\n".join(lines)
 
 
@@ -207,7 +216,8 @@ def run_study(ctx: Context, results_root: str | Path = "results") -> dict:
     folder = Path(results_root) / ctx.name
     checks, check_lines = nominal_checks(ctx, nominal)
     failed, warnings, trust_lines = _trust(ctx, folder)
-    headline = "\n".join([headline, *check_lines, *trust_lines])
+    solver_line = ctx.solver_plan.headline()
+    headline = "\n".join([headline, *check_lines, *trust_lines, *([solver_line] if solver_line else [])])
     res = resolved(ctx)
     summary = _clean({
         "schema": 1, "study": ctx.name, "kind": ctx.study.kind,
@@ -217,6 +227,7 @@ def run_study(ctx: Context, results_root: str | Path = "results") -> dict:
         "provenance": _provenance(ctx, res, time.perf_counter() - t0),
         "nominal": {speed_label(v): ev.outputs for v, ev in zip(ctx.speeds, nominal)},
         "nominal_checks": checks, "failed_runs": failed, "warnings": warnings,
+        "solver": ctx.solver_plan.summary(),
         "result": result, "headline": headline})
     _write(folder, ctx, res, summary, nominal)
     summary["provenance"]["wall_s"] = round(time.perf_counter() - t0, 3)

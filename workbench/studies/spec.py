@@ -133,6 +133,15 @@ class Calibration(_Strict):
         return float(self.target_mean)
 
 
+class StudySolver(Solver):
+    """A study's solver: as a case's, plus ``auto`` (the default), which picks FE or modal per
+    catenary from the study's run count (workbench/studies/solver_plan.py)."""
+
+    kind: Literal["auto", "fe", "modal"] = Field(
+        "auto", description="catenary solver; auto = modal where a catenary's runs pay for its modal analysis, "
+                            "FE elsewhere (docs/PERFORMANCE.md)")
+
+
 class Execution(_Strict):
     jobs: int = Field(1, ge=1, le=1024, description="local worker processes [-]")
     scheduler: Optional[str] = Field(None, description="dask.distributed scheduler address, tcp://HOST:PORT")
@@ -147,7 +156,7 @@ class Study(_Strict):
     model: ModelSpec
     speeds_kmh: list[float] = Field(default_factory=list, description="running speeds [km/h]")
     pantographs: Pantographs = Pantographs()
-    solver: Optional[Solver] = None
+    solver: Optional[StudySolver] = None
     analysis: Optional[Analysis] = None
     contact: Optional[Contact] = None
     objective: Objective = Objective()
