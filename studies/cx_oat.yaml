@@ -8,6 +8,8 @@
 # Seed 002 numbers bodies 1 (car body) .. 4 (head): m2 = lower_frame, m3 = upper_frame,
 # m4 = head; k/c 1-2 = lower_frame (to the car body), 2-3 = upper_frame, 3-4 = head.
 # 3 speeds x (1 + 10 x 2) = 63 runs; about 2 minutes on 2 cores (docs/FINDINGS.md).
+# FE named: docs/FINDINGS.md's numbers are FE's; solver auto would run these 63 runs on one
+# catenary on the modal solver (docs/PERFORMANCE.md).
 schema: 1
 name: cx_oat
 kind: oat
@@ -16,7 +18,7 @@ model:
   catenary: en50318-2002
   pantograph: cx
 speeds_kmh: [250, 300, 350]
-solver: {stop_after_window: true}
+solver: {kind: fe, stop_after_window: true}
 objective: {output: std}
 parameters:
   - {path: pantograph.uplift.static}          # F_static 170 N

@@ -17,6 +17,8 @@
 # once so the nominal DSA380 does (132.59 / 157.50 / 192.18 N against 132.71 / 157.67 /
 # 192.39 N, docs/FINDINGS.md), and the law is then held for every design, as seed 004 holds
 # the lifting forces (section 4.1).
+# FE named: docs/FINDINGS.md's numbers are FE's; solver auto would run these 57 runs on one
+# catenary on the modal solver (docs/PERFORMANCE.md).
 schema: 1
 name: dsa380_local
 kind: local
@@ -30,7 +32,7 @@ model:
     pantograph.uplift.aero.c: 84.08
 speeds_kmh: [250, 300, 350]
 analysis: {spans: [9, 15]}
-solver: {stop_after_window: true}
+solver: {kind: fe, stop_after_window: true}
 objective: {output: std}
 outputs: [std, mean, max, min]
 parameters:

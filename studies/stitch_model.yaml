@@ -13,7 +13,9 @@
 # (docs/FINDINGS.md gives the command). oat applies one list of relative steps to every
 # parameter: K'_s = 7e5 x (1 + step) = 7e3 .. 1.4e6 N/m, d_S = 19 x (1 + step) = 0.19 ..
 # 38 m (relative steps above +1.1 would put d_S beyond its 40 m bound).
-# 2 speeds x (1 + 2 x 8) = 34 runs on the modal solver (121 s cold on 2 cores).
+# 2 speeds x (1 + 2 x 8) = 34 runs on 17 catenaries, 2 each: solver auto runs them on FE
+# (41 s cold on 2 cores; 92 s with kind: modal, one modal analysis per catenary;
+# docs/PERFORMANCE.md).
 # Seed 000's values belong to its own line: `python -m workbench stitch-calibrate --catenary
 # datong-xian-like` does seed 000's pre-analysis for this one (d_S 23.31 m, K'_s 1589 N/m;
 # leading sigma then within 4.5 % of the direct stitch wire's, docs/FINDINGS.md); set those as the
@@ -21,18 +23,18 @@
 schema: 1
 name: stitch_model
 kind: oat
-description: Seed-000 stitch-wire model, sensitivity to d_S and K'_s (modal solver)
+description: Seed-000 stitch-wire model, sensitivity to d_S and K'_s
 model:
   catenary: datong-xian-like
   pantograph: dsa380
   overrides:             # leaf by leaf: a mapping-valued override would be mutated by the
     catenary.stitch_simplification.spacing: 19.0        # parameters' dotted overrides
-    catenary.stitch_simplification.stiffness: 700000.0  # (workbench/model/load.py, reported)
+    catenary.stitch_simplification.stiffness: 700000.0  # (workbench/config/load.py, reported)
     catenary.stitch_simplification.damping: 0.0
 speeds_kmh: [275, 320]
 pantographs: {count: 2, spacing: 200}
 analysis: {spans: [9, 15]}
-solver: {kind: modal, stop_after_window: true}
+solver: {kind: auto, stop_after_window: true}
 objective: {output: std, pantograph: leading}
 parameters:
   - {path: catenary.stitch_simplification.spacing}     # d_S [m]

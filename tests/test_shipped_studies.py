@@ -264,7 +264,8 @@ def test_stitch_model_findings(tmp_path):
     """Seed 000 Figs. 3-4 on the stand-in line (docs/FINDINGS.md, seed 000). Seed 000's claim
     reproduced and asserted: the mean and sigma have converged in K'_s from 7e5 N/m on (from
     0.9x to 2x that stiffness each changes by less than 1 %, the modal solver's own sigma error
-    against FE on this line; its mean error is 0.01 %).
+    against FE on this line, below which "converged" cannot be told apart between the two
+    solvers; its mean error is 0.01 %). Solver auto runs the study on FE (2 runs a catenary).
 
     Asserted although it is this line's finding, not seed 000's: sigma rises with K'_s over the
     whole range 7e3 - 1.4e6 N/m (seed 000: sigma decreases with increasing K'_s). Kept so that a
