@@ -36,14 +36,12 @@ PLANNED = {
     "quickstart": "runs planned",
     "dsa380_irregular": "15 runs planned (15 distinct)",              # 3 speeds x (1 + 2 params x 2)
     "dsa380_irregular_recommended": "15 runs planned (15 distinct)",
+    # 3 speeds x (1 + 3 params x 2) on 7 catenaries, 3 runs each: FE under solver auto
+    "catenary_oat": "solver auto: FE for 21 planned runs on 7 catenaries",
+    "dsa380_catenary_oat": "solver auto: FE for 21 planned runs on 7 catenaries",
 }
 
 MODAL_RUNS = importlib.util.find_spec("solvers.modal") is not None
-
-
-def _kind_and_solver(path: Path) -> tuple[str, str]:
-    s = yaml.safe_load(path.read_text())
-    return s["kind"], (s.get("solver") or {}).get("kind", "fe")
 
 
 def test_every_paper_study_is_shipped():
