@@ -186,7 +186,7 @@ class Context:
                 self.warned.setdefault(o.key, {**where, "codes": sorted({w["code"] for w in warns})})
             if not record:
                 continue
-            self.solver_plan.count(self.model_for(p.scenario), p.scenario, p.values)
+            self.solver_plan.count(p.scenario, p.values)
             self.runs += 1
             self.hits += o.from_store
             for j, raw in enumerate(ev.outputs):

@@ -176,7 +176,8 @@ def _catenary_path(path: str) -> bool:
 
 
 class SolverPlan:
-    """The solver of every run of a study: ``kind(model, scenario, values, speed)``."""
+    """The solver of every run of a study: ``kind(model, scenario, values)``; ``count`` the runs
+    asked for, ``summary`` and ``headline`` what was chosen and why."""
 
     def __init__(self, ctx):
         self.ctx = ctx
@@ -279,7 +280,8 @@ class SolverPlan:
             self._decide(g, model)
         return g.solver
 
-    def count(self, model, scenario, values: dict) -> None:
+    def count(self, scenario: str | None, values: dict) -> None:
+        """One more run asked for at these values (store hits included)."""
         if self.auto:
             g = self.groups.get(self._key(scenario, values))
             if g is not None:
