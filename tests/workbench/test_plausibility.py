@@ -103,3 +103,20 @@ def test_simulate_table_prints_warnings_and_verdict(capsys):
     out = capsys.readouterr().out
     assert "warning: speed 350 km/h is 80 % of the contact wire's wave speed 438 km/h" in out
     assert "EN 50367, pantograph 0: FAILS" in out and "contact loss" in out
+
+
+def test_en50367_reasons_and_report_verdicts_come_from_one_judgement():
+    """The CLI's reasons and the report's table are one function's output: a failed criterion
+    is FAIL there with its reason here; a missing statistic is n/a there and not a pass here."""
+    from workbench.standards import FAIL, NA, en50367_checks
+
+    stats = {"mean": 117.0, "std": 41.3, "stat_min": -7.05, "contact_loss_pct": 1.13, "contact_loss_count": 3}
+    checks = en50367_checks(stats, 350)
+    ok, why = en50367_verdict(stats, 350)
+    assert [c.failure for c in checks if c.verdict == FAIL] == why and not ok
+    ok, why = en50367_verdict({"mean": float("nan"), "std": 10.0}, 300)
+    assert not ok and any("not judged" in w for w in why)
+    assert all(c.verdict == NA for c in en50367_checks({"mean": float("nan")}, 300))
+    # at or below 200 km/h the window does not apply: that alone is no reason to fail
+    assert en50367_verdict({"mean": 100.0, "std": 10.0, "stat_min": 70.0, "contact_loss_pct": 0.0,
+                            "contact_loss_count": 0}, 160) == (True, [])

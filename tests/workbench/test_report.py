@@ -19,7 +19,7 @@ import report_results as rr  # noqa: E402
 from workbench import cli  # noqa: E402
 from workbench.config import ConfigError  # noqa: E402
 from workbench.report import load_results, render_report, write_report  # noqa: E402
-from workbench.report.limits import FAIL, NA, PASS, mean_force_window, overall, verdicts  # noqa: E402
+from workbench.standards import FAIL, NA, PASS, en50367_checks, en50367_mean_window, overall  # noqa: E402
 from workbench.report.style import fmt, parameter_unit  # noqa: E402
 
 FAKE_JS = "/* plotly.js stand-in for tests that do not run a browser */"
@@ -65,17 +65,17 @@ def title(fig: dict) -> str:
 
 # --------------------------------------------------------------------------- limits
 def test_en50367_window_and_verdicts():
-    lo, hi = mean_force_window(300)
+    lo, hi = en50367_mean_window(300)
     assert lo == pytest.approx(0.00047 * 300 ** 2 + 60) and hi == pytest.approx(0.00097 * 300 ** 2 + 70)
-    assert mean_force_window(200) is None and mean_force_window(160) is None
+    assert en50367_mean_window(200) is None and en50367_mean_window(160) is None
     good = {"mean": 130.0, "std": 30.0, "stat_min": 40.0, "contact_loss_pct": 0.0, "contact_loss_count": 0}
-    vs = verdicts(good, 300)
+    vs = en50367_checks(good, 300)
     assert [v.verdict for v in vs] == [PASS, PASS, PASS, PASS] and overall(vs) == PASS
     bad = {"mean": 170.0, "std": 60.0, "stat_min": -10.0, "contact_loss_pct": 0.2, "contact_loss_count": 3}
-    assert [v.verdict for v in verdicts(bad, 300)] == [FAIL, FAIL, FAIL, FAIL]
-    low = verdicts({"mean": 100.0, "std": 31.0, "stat_min": 7.0, "contact_loss_pct": 0.0}, 300)
+    assert [v.verdict for v in en50367_checks(bad, 300)] == [FAIL, FAIL, FAIL, FAIL]
+    low = en50367_checks({"mean": 100.0, "std": 31.0, "stat_min": 7.0, "contact_loss_pct": 0.0}, 300)
     assert low[0].verdict == FAIL and low[1].verdict == FAIL  # 100 < 102.3 N; 31 > 30 N
-    slow = verdicts(good, 160)
+    slow = en50367_checks(good, 160)
     assert slow[0].verdict == NA and overall(slow) == PASS
 
 
@@ -151,7 +151,7 @@ def test_common_sections_show_numbers_from_the_files(tmp_path):
     for v in ("250", "300"):
         st = summary["nominal"][v][0]
         assert fmt(st["mean"], 5) in text and fmt(st["std"], 5) in text and fmt(st["rvpcp_mm"], 5) in text
-    lo, hi = mean_force_window(300)
+    lo, hi = en50367_mean_window(300)
     assert f"{lo:.1f} ≤ Fm ≤ {hi:.1f} N" in text
     assert "c0ffee1234" in text and "0.1.0" in text and "fe-test" in text
     runs = pd.read_parquet(folder / "runs.parquet")

@@ -12,7 +12,7 @@ from pathlib import Path
 from . import local, morris, oat, optimise, pareto, recommend, sobol, trust
 from .common import histories_section, model_section, provenance_section, statistics_section
 from .html import Note, Page, Section
-from .limits import FAIL, PASS, overall, verdicts
+from ..standards import FAIL, PASS, en50367_checks, overall
 from .load import Results, load_results, speed_label
 from .style import SpeedColours
 
@@ -43,7 +43,7 @@ FAIL_LINE = "nominal design FAILS EN 50367"   # the study layer's headline line 
 def verdict_notes(res: Results) -> list[Note]:
     """The nominal design's EN 50367 verdict for the top of the page: summary.json
     ``nominal_checks`` (the study layer's verdict, with its reasons), else the report's own
-    verdict on the nominal statistics (``limits.py``); nothing for a test function."""
+    verdict on the nominal statistics (``workbench/standards.py``); nothing for a test function."""
     checks = res.summary.get("nominal_checks")
     passed, notes = [], []
     if isinstance(checks, dict) and checks:
@@ -70,7 +70,7 @@ def verdict_notes(res: Results) -> list[Note]:
             stats = res.nominal_stats(v)
             if not stats or not any(k in st for st in stats for k in ("mean", "std")):
                 continue
-            judged = [(j, verdicts(st, v)) for j, st in enumerate(stats)]
+            judged = [(j, en50367_checks(st, v)) for j, st in enumerate(stats)]
             bad = [(j, vs) for j, vs in judged if overall(vs) == FAIL]
             if bad:
                 why = "; ".join((f"pantograph {j}: " if len(stats) > 1 else "")

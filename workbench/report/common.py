@@ -9,7 +9,7 @@ import plotly.graph_objects as go
 from plotly.subplots import make_subplots
 
 from .html import Note, Plot, Raw, Section, Table, details, esc, kv
-from .limits import FAIL, NA, PASS, overall, verdicts
+from ..standards import FAIL, NA, PASS, en50367_checks, overall
 from .load import History, Results, by_speed, speed_label
 from .style import OUTPUTS, SpeedColours, fmt, output_label, parameter_unit
 
@@ -204,7 +204,7 @@ def stats_tables(rows: list[tuple[list, dict, float]], lead_headers: list[str], 
                               for c in present]
     verdict_rows, stat_rows = [], []
     for lead, st, v in rows:
-        vs = verdicts(st, v)
+        vs = en50367_checks(st, v)
         ov = overall(vs)
         verdict_rows.append(list(lead) + [_verdict_cell(x) for x in vs] + [(ov, {PASS: "pass", FAIL: "fail", NA: "na"}[ov])])
         stat_rows.append(list(lead) + [fmt(st.get(c), 5) for c in present])
