@@ -77,13 +77,14 @@ def tornado_figure(eff_v: pd.DataFrame, nom_v: pd.Series, outs: list[str], order
                                  customdata=g[o].values,
                                  hovertemplate="%{y}<br>Δ %{x:.4g}<br>value %{customdata:.5g}<extra>" + step_label(s) + "</extra>"),
                           row=r, col=c)
-        fig.add_vline(x=0, line_width=1, line_color="#333", row=r, col=c)
     per_row = max(160, 26 * len(order) * max(1, len(steps)) // 2 + 60)
     fig.update_layout(barmode="group", height=min(4000, 80 + rows * per_row),
                       title=dict(text=f"{what} at {speed_label(speed)}: change from nominal", font=dict(color=colour)),
                       legend=TOP_LEGEND,
                       margin=dict(l=10, r=20, t=90, b=80))
     fig.update_yaxes(automargin=True, autorange="reversed")
+    # the zero line of every panel (one axis setting: add_vline per panel cost 25 ms each)
+    fig.update_xaxes(zeroline=True, zerolinewidth=1, zerolinecolor="#333")
     return fig
 
 
