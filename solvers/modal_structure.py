@@ -106,11 +106,6 @@ def from_fe(m: FEAssembly, st: statics.StaticState, dampers=()) -> Structure:
         support_x=m.support_x, support_cw=m.support_cw, length=p.length, span_length=p.span_length)
 
 
-def wire_shape(m: FEAssembly, wire: int, x: float) -> tuple[np.ndarray, np.ndarray]:
-    """(DOFs, Hermite weights) of the displacement of ``wire`` at x (fixed DOFs dropped)."""
-    return wire_weights(m.wire_x[wire], m.wire_w[wire], m.wire_t[wire], x)
-
-
 def simplified_stitch(cat: CatenaryParams, s: StitchSimplificationParams, h: float) -> Structure:
     """Seed 000's simplified stitch (``stitch_simplified``, the assembly the FE solver shares)."""
     m, st, dampers = stitch_simplified.assemble_simplified(cat, s, h)
