@@ -21,7 +21,8 @@ OUT = Path(__file__).parent
 
 
 def fe_rows(repeat: int = 3) -> list[dict]:
-    from solvers import fe, statics
+    from solvers import fe
+    from solvers.fe import statics
 
     fe.warm_up()
     rows = []
@@ -53,7 +54,8 @@ def fe_phase_rows(repeat: int = 5) -> list[dict]:
     substitution against the general-order one, each as a ratio from interleaved repeats."""
     import numpy as np
 
-    from solvers import banded, fe, statics
+    from solvers.fe import banded, statics
+    from solvers import fe
     from workbench import dispatch
     from workbench.config import convert
 

@@ -12,9 +12,10 @@ import time
 import numba as nb
 import numpy as np
 
-from solvers import batch, fe, modal, modal_basis, modal_kernel, modal_structure, vectors
-from solvers.params import (CatenaryParams, ContactParams, ModalParams, PantographParams, RunParams,
-                            WireParams)
+from solvers.modal import batch, basis as modal_basis, kernel as modal_kernel, structure as modal_structure
+from solvers import fe, modal
+from solvers.step import vectors
+from solvers.params import CatenaryParams, ContactParams, ModalParams, PantographParams, RunParams, WireParams
 
 EN50318 = CatenaryParams(
     n_spans=10, span_length=60.0, encumbrance=1.2,
@@ -132,7 +133,7 @@ def simulate_rows(repeat: int = 5) -> list[dict]:
     (assembly, statics and factorisation included), CPU time, medians of interleaved repeats."""
     import os
 
-    from solvers import statics
+    from solvers.fe import statics
     from workbench import dispatch
     from workbench.config import build_case
 

@@ -17,7 +17,9 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from solvers import fe, modal, modal_basis, modal_eigen, modal_structure, rigid, stitch_calibration
+from solvers import fe, modal, rigid
+from solvers.modal import basis as modal_basis, eigen as modal_eigen, structure as modal_structure
+from solvers.fe import stitch_calibration
 from solvers.params import ContactParams, ModalParams, RunParams, StitchSimplificationParams
 from workbench.config import build_case, convert
 

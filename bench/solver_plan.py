@@ -24,7 +24,8 @@ MODELS = [   # (catenary, pantograph, speed [km/h], element length [m], pantogra
 
 def measure(cat: str, pan: str, speed: float, h: float, count: int, spans) -> dict:
     import workbench as wb
-    from solvers import fe, modal, statics
+    from solvers import fe, modal
+    from solvers.fe import statics
     from workbench import dispatch
     from workbench.studies.solver_plan import estimate
 

@@ -53,7 +53,7 @@ class BaseMotion:
     """Prescribed vertical motion z_b(t) [m] of the pantograph's base (the car body under the
     lowest stage's spring and damper), the sum of harmonics z = a cos(2 pi f t + phase)
     (amplitude m, frequency Hz, phase rad) and of a sampled history (t [s], z [m]), linearly
-    interpolated, zero outside it (``solvers.lines``)."""
+    interpolated, zero outside it (``solvers.step.excitation``)."""
 
     harmonics: tuple[tuple[float, float, float], ...] = ()
     history_t: tuple[float, ...] = ()
@@ -66,7 +66,7 @@ class Irregularity:
     height), the sum of harmonics dz = a cos(2 pi x / wavelength + phase) (amplitude m,
     wavelength m, phase rad), local raised-cosine bumps (position m, length m, amplitude m:
     a (1 + cos(2 pi (x - position) / length)) / 2 within length / 2 of position) and a sampled
-    profile (x [m], dz [m]), linearly interpolated (``solvers.lines``)."""
+    profile (x [m], dz [m]), linearly interpolated (``solvers.step.excitation``)."""
 
     harmonics: tuple[tuple[float, float, float], ...] = ()
     local: tuple[tuple[float, float, float], ...] = ()
@@ -80,7 +80,7 @@ class PantographParams:
     (the last one to the car body). ``head_modes``: elastic modes of the collector head
     (frequency Hz, modal mass kg, damping ratio[, participation factor, 1 if left out]), each a
     coordinate whose shape is 1 at the contact point; masses[0] stays the head's total mass
-    (``solvers.pantograph.linear_form``).
+    (``solvers.step.pantograph.linear_form``).
     ``base_motion``: the car body's prescribed motion under the lowest stage (None: at rest)."""
 
     masses: tuple[float, ...]      # kg

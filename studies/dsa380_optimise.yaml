@@ -20,7 +20,7 @@
 # 10-15 / 0.5 m (seed 004's own 20-vs-30-span difference: < 0.2 N). Modal solver (80 Hz + static correction + dropper residual modes, 2047 modes,
 # computed once in ~3 s and cached on disk): on this model against FE, mean within 0.01 %,
 # sigma within 0.65 % at 250/300/350 km/h on every design checked (docs/FINDINGS.md), and
-# 0.18 s vs 0.83 s per run (python -m bench.modal_studies seed004); studies step 4 designs at a time together (solvers/batch.py).
+# 0.18 s vs 0.83 s per run (python -m bench.modal_studies seed004); studies step 4 designs at a time together (solvers/modal/batch.py).
 # studies/dsa380_recommend.yaml (this + the recommendation): 7 min 26 s cold on 2 cores.
 # Published sigma (N): DSA380 35.72 / 28.94 / 18.17 -> optimum 26.21 / 20.35 / 12.76 at
 # 350 / 300 / 250 km/h (-26.6 / -29.7 / -29.8 %).

@@ -21,7 +21,7 @@
 # analysis section spans 6-11 (supports 5..11, 0-based) at every speed, the run ending one
 # span after it, 1 m elements; on the FE solver this moves the nominal sigma by 0.69 N
 # (3.6 %) at 250 km/h and at most 0.39 N (1.7 %) at 300/350 km/h from 20 spans / spans
-# 10-15 / 0.5 m (seed 004's own 20-vs-30-span difference: < 0.2 N). Modal solver (needs solvers/modal.py).
+# 10-15 / 0.5 m (seed 004's own 20-vs-30-span difference: < 0.2 N). Modal solver (needs solvers/modal/__init__.py).
 # Published sigma (N): DSA380 35.72 / 28.94 / 18.17 -> optimum 26.21 / 20.35 / 12.76 at
 # 350 / 300 / 250 km/h (-26.6 / -29.7 / -29.8 %).
 # Uplift: the dsa380 preset's law static + a v^2 + b v + c passes through the measured mean

@@ -322,7 +322,7 @@ def test_stitch_model_findings(tmp_path):
 # earlier FE cross-checks of the modal optimisation: only dry-run here (docs/FINDINGS.md has
 # their measured results and timings).
 @pytest.mark.slow
-@pytest.mark.skipif(not MODAL_RUNS, reason="the modal solver (solvers/modal.py) is not in this build")
+@pytest.mark.skipif(not MODAL_RUNS, reason="the modal solver (solvers/modal/__init__.py) is not in this build")
 def test_metro_rigid_sigma_grows_with_speed(tmp_path):
     """Seed 001 set-up: on the rigid catenary sigma grows with speed (span mode ~2.8 Hz),
     no contact loss at 20-120 km/h.

@@ -354,8 +354,8 @@ def elasticity(catenary: ComponentRef, *, span: int | None = None, points: int =
     """Static elasticity of the contact wire along one span (default a middle one) under ``force``
     [N]: {"catenary", "span", "x_m", "elasticity_mm_per_N", "uniformity", "catenary_figures"}, the
     last the line's wave figures at ``speeds_kmh`` (``plausibility.wave_figures``)."""
-    from solvers.statics import built
-    from solvers.statics import elasticity as static_elasticity
+    from solvers.fe.statics import built
+    from solvers.fe.statics import elasticity as static_elasticity
 
     from .config.convert import catenary_params
     from .config.schema import Solver
@@ -380,8 +380,8 @@ def stitch_calibrate(catenary: ComponentRef, *, spans: int = 6, overrides: Mappi
     """Seed 000's pre-analysis: the d_S and K'_s of the simplified stitch model that make the line
     as stiff along the contact wire as the stitch wire modelled directly, and the errors of the fit
     and of seed 000's values."""
-    from solvers import stitch_calibration as sc
-    from solvers.modal_structure import overhead
+    from solvers.fe import stitch_calibration as sc
+    from solvers.modal.structure import overhead
     from solvers.params import StitchSimplificationParams
 
     from .config.convert import catenary_params

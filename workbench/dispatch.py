@@ -10,7 +10,8 @@ from typing import Any, Callable
 
 import numpy as np
 
-from solvers import batch, fe, modal, rigid
+from solvers.modal import batch
+from solvers import fe, modal, rigid
 from solvers.version import NUMERICS_VERSION
 
 from . import plausibility
@@ -33,7 +34,7 @@ def mode_cache_dir() -> str | None:
 class Route:
     """How cases of one (catenary kind, solver kind) are solved: ``solve`` one case; ``prepared``
     (batched solvers) the group key and the factory of what cases with that key share (a modal
-    basis), whose ``solvers.batch`` runs step several designs together; ``finish`` adds
+    basis), whose ``solvers.modal.batch`` runs step several designs together; ``finish`` adds
     solver-specific outputs to a batched result; ``warm_up`` loads the kernels."""
 
     solve: Callable[[Case], Any]
@@ -113,7 +114,7 @@ def solve(case: Case):
 def iter_cases(cases: list[Case], histories: bool = False, workers: int | None = None):
     """(index, summary) of many cases, each as soon as it is solved: FE cases one after the other
     (sharing the cached factorisation), then modal cases on the same catenary and time step
-    together, sharing one modal basis, in parallel threads (``solvers.batch``: a batch finishes
+    together, sharing one modal basis, in parallel threads (``solvers.modal.batch``: a batch finishes
     together)."""
     # a case the solvers refuse fails the batch before any run (the executor then runs the
     # batch's cases one by one, so only that one fails)
@@ -189,7 +190,7 @@ def modes_pending(case: Case) -> bool:
 def modes_cached(case: Case) -> bool:
     """Whether a modal run of ``case`` finds its prepared run or its modal basis in the mode
     cache (then it computes no modes)."""
-    from solvers import modal_basis, modal_cache, modal_structure
+    from solvers.modal import basis as modal_basis, cache as modal_cache, structure as modal_structure
 
     d = mode_cache_dir()
     if d is None or not os.path.isdir(d):

@@ -1,7 +1,7 @@
 """A deliberately plain reference: Newmark on the whole coupled system with scipy sparse
 direct solves, contact and slack droppers put into the matrix for each trial active set.
 
-It shares nothing with ``solvers.newmark`` except the assembled catenary, so agreement
+It shares nothing with ``solvers.fe.newmark`` except the assembled catenary, so agreement
 checks the banded factor, the local inverse, the small active-set system and the update.
 Penalty contact only.
 """
@@ -11,8 +11,8 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from solvers import pantograph
-from solvers.catenary_fe import hermite
+from solvers.step import pantograph
+from solvers.fe.assembly import hermite
 
 
 def run(m, st, pan, kc, speed, dt, nsteps):

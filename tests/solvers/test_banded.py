@@ -2,7 +2,7 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 
-from solvers import banded
+from solvers.fe import banded
 
 
 def random_spd_band(n=60, p=4, seed=0):

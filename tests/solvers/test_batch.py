@@ -4,7 +4,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from solvers import batch, modal
+from solvers.modal import batch
+from solvers import modal
 from solvers.params import ContactParams, ModalParams, RunParams, StitchSimplificationParams
 
 from cases import PANTO2, SMALL, STITCHED

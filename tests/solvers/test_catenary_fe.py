@@ -5,8 +5,8 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse.linalg as spla
 
-from solvers import banded
-from solvers.catenary_fe import assemble, hermite, pinned_wire
+from solvers.fe import banded
+from solvers.fe.assembly import assemble, hermite, pinned_wire
 from solvers.params import WireParams
 
 from cases import EN50318, SMALL, STITCHED

@@ -1,6 +1,7 @@
 """``fe.simulate`` times its phases (``Result.phase_s``): every phase present, none negative,
 together the run's wall time; the set-up phases are 0 when the cached factorisation is reused."""
-from solvers import fe, statics
+from solvers import fe
+from solvers.fe import statics
 from solvers.params import CatenaryParams, ContactParams, PantographParams, RunParams, WireParams
 
 PHASES = {"assembly", "statics", "factorisation", "time_loop", "post_processing", "other"}

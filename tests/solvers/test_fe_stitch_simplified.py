@@ -1,10 +1,12 @@
 """Seed 000's simplified stitch on the FE solver: the same structure as the modal solver's
-(``solvers.stitch_simplified``), the discrete dampers C'_s in its Newmark step, and the same
+(``solvers.fe.stitch_simplified``), the discrete dampers C'_s in its Newmark step, and the same
 results as modal superposition on that structure."""
 import numpy as np
 import pytest
 
-from solvers import fe, modal, modal_structure, statics, stitch_simplified
+from solvers import fe, modal
+from solvers.modal import structure as modal_structure
+from solvers.fe import statics, stitch_simplified
 from solvers.params import ContactParams, ModalParams, RunParams, StitchSimplificationParams
 
 from cases import PANTO2, SMALL, STITCHED

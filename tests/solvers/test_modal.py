@@ -6,8 +6,10 @@ import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from solvers import fe, modal, modal_basis, modal_eigen, modal_structure, statics
-from solvers.params import ContactParams, ModalParams, RunParams, StitchParams, StitchSimplificationParams, WireParams
+from solvers import fe, modal
+from solvers.modal import basis as modal_basis, eigen as modal_eigen, structure as modal_structure
+from solvers.fe import statics
+from solvers.params import (ContactParams, ModalParams, RunParams, StitchParams, StitchSimplificationParams, WireParams)
 
 from cases import PANTO2, SMALL, STITCHED
 

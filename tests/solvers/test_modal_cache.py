@@ -1,11 +1,12 @@
-"""The prepared modal run on disk (``solvers.modal_cache``): a hit gives the run it would have
+"""The prepared modal run on disk (``solvers.modal.cache``): a hit gives the run it would have
 computed, bit for bit, without assembling the catenary; a change of any input is a new entry."""
 import dataclasses
 
 import numpy as np
 
 from cases import PANTO2, SMALL
-from solvers import modal, modal_cache, modal_structure
+from solvers import modal
+from solvers.modal import cache as modal_cache, structure as modal_structure
 from solvers.params import ContactParams, ModalParams, RunParams
 
 RUN = RunParams(speed=250 / 3.6, time_step=2e-3, element_length=1.0, window=(30.0, 60.0))

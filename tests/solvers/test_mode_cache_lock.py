@@ -5,7 +5,7 @@ import time
 import pytest
 
 from cases import SMALL
-from solvers import modal_basis, modal_structure
+from solvers.modal import basis as modal_basis, structure as modal_structure
 
 
 @pytest.mark.skipif(modal_basis.fcntl is None, reason="no fcntl: the cache is not locked here")

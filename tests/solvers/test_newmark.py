@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 import reference_newmark
-from solvers import contact, fe
+from solvers.step import contact
+from solvers import fe
 from solvers.params import ContactParams, RunParams
 
 from cases import EN50318, PANTO2, SMALL

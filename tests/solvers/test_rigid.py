@@ -4,7 +4,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from solvers import modal_eigen, rigid
+from solvers.modal import eigen as modal_eigen
+from solvers import rigid
 from solvers.params import ContactParams, HertzParams, ModalParams, PantographParams, RigidParams, RunParams
 
 # profile 2220 mm2 / I 3.2e-6 m4 (aluminium) + 120 mm2 Cu-Ag wire: EI and mass per length

@@ -5,8 +5,9 @@ import dataclasses
 
 import pytest
 
-from solvers import batch, fe, modal, rigid
-from solvers.active_set import MAX_ITERATIONS
+from solvers.modal import batch
+from solvers import fe, modal, rigid
+from solvers.step.active_set import MAX_ITERATIONS
 from solvers.params import ContactParams, ModalParams, PantographParams, RunParams
 
 from cases import PANTO2, SMALL

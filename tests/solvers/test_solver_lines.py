@@ -4,7 +4,7 @@ The analytic cases run a pantograph on a very stiff line -- a conductor rail wit
 EI = 1e10 N m^2 on rigid hangers, 10 m apart -- so that the wire stands still and the
 pantograph with its penalty contact is a linear chain driven by the prescribed wire height
 or base motion. Its steady harmonic response has a closed form, computed here from matrices
-written out independently of ``solvers.pantograph``:
+written out independently of ``solvers.step.pantograph``:
 
     (K + k_c c c^T - w^2 M + i w C) Z = k_c R c + (k_b + i w c_b) Zb e_low,
     F = k_c (c^T Z - R)                       (the contact force's harmonic part).
@@ -29,9 +29,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from solvers import lines, modal, pantograph, rigid
-from solvers.params import (BaseMotion, ContactParams, HertzParams, Irregularity, ModalParams, PantographParams,
-                            RigidParams, RunParams)
+from solvers.step import excitation, pantograph
+from solvers import modal, rigid
+from solvers.params import (BaseMotion, ContactParams, HertzParams, Irregularity, ModalParams, PantographParams, RigidParams, RunParams)
 
 KC = 5e4
 LINE = RigidParams(n_spans=10, span_length=10.0, bending_stiffness=1e10, linear_mass=10.0)
@@ -274,13 +274,13 @@ def test_linear_form_of_a_chain_and_of_head_modes():
 
 
 def test_random_realisation_has_its_rms_and_band():
-    h = lines.random_harmonics(2e-3, 1 / 50.0, 1 / 2.0, seed=7, exponent=2.0)
+    h = excitation.random_harmonics(2e-3, 1 / 50.0, 1 / 2.0, seed=7, exponent=2.0)
     a = np.array([x[0] for x in h])
     n = np.array([x[1] for x in h])
     assert np.sqrt(np.sum(a * a) / 2) == pytest.approx(2e-3, rel=1e-12)
     assert n.min() >= 1 / 50.0 and n.max() <= 1 / 2.0
-    assert h == lines.random_harmonics(2e-3, 1 / 50.0, 1 / 2.0, seed=7, exponent=2.0)
+    assert h == excitation.random_harmonics(2e-3, 1 / 50.0, 1 / 2.0, seed=7, exponent=2.0)
     # sampled over a long line, the realisation's rms is the given one (to the sampling's spread)
     x = np.arange(0.0, 20000.0, 0.25)
-    dz = lines.irregularity_at(Irregularity(harmonics=tuple((ai, 1 / ni, ph) for ai, ni, ph in h)), x)
+    dz = excitation.irregularity_at(Irregularity(harmonics=tuple((ai, 1 / ni, ph) for ai, ni, ph in h)), x)
     assert np.std(dz) == pytest.approx(2e-3, rel=0.05)

@@ -1,10 +1,10 @@
-"""The pantograph's static characteristic F(h) = F(h0) - k_s (h - h0) (solvers.pantograph)."""
+"""The pantograph's static characteristic F(h) = F(h0) - k_s (h - h0) (solvers.step.pantograph)."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from solvers.pantograph import chain_matrix, linear_form, static_force, static_stiffness
+from solvers.step.pantograph import chain_matrix, linear_form, static_force, static_stiffness
 from solvers.params import PantographParams
 
 

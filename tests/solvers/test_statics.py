@@ -3,9 +3,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from solvers.catenary_fe import CW, MW
+from solvers.fe.assembly import CW, MW
 from solvers.params import StitchParams, WireParams
-from solvers.statics import build, design_height, elasticity, static_uplift
+from solvers.fe.statics import build, design_height, elasticity, static_uplift
 
 from cases import EN50318, SMALL
 

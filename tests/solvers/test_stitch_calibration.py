@@ -1,9 +1,9 @@
-"""Seed 000's pre-analysis of the simplified stitch model (``solvers.stitch_calibration``)."""
+"""Seed 000's pre-analysis of the simplified stitch model (``solvers.fe.stitch_calibration``)."""
 import numpy as np
 import pytest
 
-from solvers import stitch_calibration as sc
-from solvers.modal_structure import overhead
+from solvers.fe import stitch_calibration as sc
+from solvers.modal.structure import overhead
 from solvers.params import StitchSimplificationParams
 
 from cases import STITCHED
@@ -12,7 +12,7 @@ from cases import STITCHED
 def test_elasticity_is_the_static_uplift_per_newton():
     """b^T K^-1 b of the linear structure equals the FE static uplift under a small force
     (1 N: no dropper slackens), to round-off."""
-    from solvers import statics
+    from solvers.fe import statics
 
     x = np.array([33.0, 45.0, 52.5])
     m, st = statics.built(STITCHED, 1.0)

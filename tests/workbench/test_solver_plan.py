@@ -65,7 +65,7 @@ def test_estimate_scales_with_runs_and_has_a_finite_break_even():
 
 
 def case_dofs(case) -> int:
-    from solvers import catenary_fe
+    from solvers.fe import assembly as catenary_fe
     from workbench.config import convert
 
     return catenary_fe.assemble(convert.catenary_params(case.catenary), case.solver.element_length).n

@@ -1,10 +1,8 @@
 """Case (validated schema) -> the solvers' frozen dataclasses. The only bridge between them."""
 from __future__ import annotations
 
-from solvers import lines
-from solvers.params import (BaseMotion, CatenaryParams, ContactParams, HertzParams, Irregularity, ModalParams,
-                            PantographParams, RigidParams, RunParams, StitchParams, StitchSimplificationParams,
-                            WireParams)
+from solvers.step import excitation
+from solvers.params import (BaseMotion, CatenaryParams, ContactParams, HertzParams, Irregularity, ModalParams, PantographParams, RigidParams, RunParams, StitchParams, StitchSimplificationParams, WireParams)
 
 from .schema import Case, Catenary, Pantograph
 
@@ -39,7 +37,7 @@ def lift_force(p: Pantograph, speed_kmh: float) -> float:
     return p.uplift.static + a.a * speed_kmh**2 + a.b * speed_kmh + a.c
 
 
-# random components: PSD exponents of solvers.lines.random_harmonics (docs/PHYSICS.md, "Real lines")
+# random components: PSD exponents of solvers.step.excitation.random_harmonics (docs/PHYSICS.md, "Real lines")
 IRREGULARITY_PSD_EXPONENT = 2.0     # spatial PSD ~ n^-2 (ISO 8608 waviness w = 2)
 BASE_MOTION_PSD_EXPONENT = 0.0      # flat displacement PSD
 
@@ -53,7 +51,7 @@ def irregularity(c: Catenary) -> Irregularity | None:
         if comp.kind == "harmonic":
             harm.append((comp.amplitude, comp.wavelength, comp.phase or 0.0))
         elif comp.kind == "random":
-            harm += [(a, 1.0 / n, ph) for a, n, ph in lines.random_harmonics(
+            harm += [(a, 1.0 / n, ph) for a, n, ph in excitation.random_harmonics(
                 comp.rms, 1.0 / comp.wavelength_max, 1.0 / comp.wavelength_min, comp.seed or 0,
                 IRREGULARITY_PSD_EXPONENT)]
         elif comp.kind == "local":
@@ -80,7 +78,7 @@ def base_motion(p: Pantograph) -> BaseMotion | None:
         if comp.kind == "harmonic":
             harm.append((comp.amplitude, comp.frequency, comp.phase or 0.0))
         elif comp.kind == "random":
-            harm += list(lines.random_harmonics(comp.rms, comp.frequency_min, comp.frequency_max, comp.seed or 0,
+            harm += list(excitation.random_harmonics(comp.rms, comp.frequency_min, comp.frequency_max, comp.seed or 0,
                                                 BASE_MOTION_PSD_EXPONENT))
         else:
             t, z = comp.columns()

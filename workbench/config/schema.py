@@ -650,10 +650,10 @@ class Case(_Strict):
         return self
 
     def duration(self) -> float:
-        """The simulated time of this case's run [s] (``solvers.results.end_time``)."""
+        """The simulated time of this case's run [s] (``solvers.step.results.end_time``)."""
         from types import SimpleNamespace
 
-        from solvers.results import end_time
+        from solvers.step.results import end_time
 
         s, op = self.catenary.spans, self.operation
         a, b = self.analysis_spans()

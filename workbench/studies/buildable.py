@@ -4,7 +4,7 @@ beyond each bound an optimum sits on.
 
 ``options.constraints.static_characteristic`` (``StaticCharacteristic``): the static contact
 force over a working-height range stays within a band.  At rest the lumped chain's static
-force at the contact point's height h0 + dh is F(dh) = F0 - k_s dh (``solvers.pantograph.
+force at the contact point's height h0 + dh is F(dh) = F0 - k_s dh (``solvers.step.pantograph.
 static_force``: k_s = 1 / (c . K^-1 c), the springs in series, wherever the lift force acts),
 with F0 = the design's ``pantograph.uplift.static`` (the static force at the working height
 of the nominal case, the model's reference state; with a calibration of that path, the
@@ -128,7 +128,7 @@ def design_constraints(ctx, cons) -> list[tuple[str, DesignConstraint]]:
             raise ConfigError(f"{ctx.source}: options.constraints.{name}: needs a simulation model (a pantograph)")
     chains, out = Chains(ctx), []
     if sc is not None:
-        from solvers.pantograph import static_force
+        from solvers.step.pantograph import static_force
 
         def ends(chain):
             _, p, f0 = chain
@@ -157,7 +157,7 @@ def curve(ctx, cons, values: dict, scenario=None) -> dict | None:
     sc = cons.static_characteristic
     if sc is None:
         return None
-    from solvers.pantograph import static_force, static_stiffness
+    from solvers.step.pantograph import static_force, static_stiffness
 
     _, p, f0 = Chains(ctx)(scenario, values)
     h = sorted({*map(float, sc.working_range), *([0.0] if sc.working_range[0] < 0 < sc.working_range[1] else [])})

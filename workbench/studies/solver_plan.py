@@ -15,14 +15,14 @@ FE otherwise; a rigid catenary anywhere in the study makes it modal (FE does not
 conductor rail). The costs are estimated from the model before anything runs (``estimate``):
 
 - an FE run, ``FE_S_PER_DOF_BAND_STEP x DOFs x band x steps``: each step is two band products
-  and a band substitution of K_eff (``solvers.newmark``), the substitution on the factor padded
+  and a band substitution of K_eff (``solvers.fe.newmark``), the substitution on the factor padded
   to ``banded.PADDED`` bands where the band fits (so it counts as 8), or to
   ``banded.PADDED_WIDE`` for a band of 9 or 10 (counts as 10), on the general, slower one
   where it does not (``FE_S_PER_DOF_BAND_STEP_GENERAL``);
 - the modal analysis, ``ANALYSIS_S_PER_DOF_MODE x DOFs x modes``: sliced shift-invert Lanczos,
   ~20 modes a slice, each slice a few band factorisations and ~50 band solves
-  (``solvers.modal_eigen``), then the residual flexibility;
-- a modal run, ``MODAL_S_PER_MODE_STEP x modes x steps`` (batched, ``solvers.batch``).
+  (``solvers.modal.eigen``), then the residual flexibility;
+- a modal run, ``MODAL_S_PER_MODE_STEP x modes x steps`` (batched, ``solvers.modal.batch``).
 
 DOFs and the band come from assembling the catenary (~0.05 s, no statics; once per mesh
 geometry, since tensions, masses and stiffnesses leave them as they are); the mode count
@@ -95,7 +95,7 @@ class Estimate:
 
     @property
     def fe_s(self) -> float:
-        from solvers.banded import PADDED, PADDED_WIDE
+        from solvers.fe.banded import PADDED, PADDED_WIDE
 
         padded = PADDED if self.band <= PADDED else PADDED_WIDE if self.band <= PADDED_WIDE else 0
         per = (FE_S_PER_DOF_BAND_STEP * padded if padded
@@ -137,7 +137,7 @@ def weyl_modes(cat, cutoff_hz: float) -> float:
 
 def steps_of(case) -> int:
     """Time steps of ``case``'s run."""
-    from solvers.results import end_time
+    from solvers.step.results import end_time
 
     from ..config import convert
 
@@ -167,7 +167,7 @@ _MESHES: dict = {}
 
 def _mesh(cat, h: float) -> tuple[int, int, int]:
     """(DOFs, band, droppers) of the catenary's FE mesh, assembled once per geometry."""
-    from solvers import banded, catenary_fe
+    from solvers.fe import banded, assembly as catenary_fe
 
     key = (cat.n_spans, cat.span_length, cat.dropper_positions, cat.messenger_support_stiffness is None,
            None if cat.stitch is None else cat.stitch.length, h)

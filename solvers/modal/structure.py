@@ -4,7 +4,7 @@
   directly: its modes come from the same assembly);
 - seed 000's simplified stitch: the stitch wire folded into the messenger, whose support at
   each interior mast is replaced by two spring-dampers K'_s, C'_s a distance d_S apart
-  (assembled by ``solvers.stitch_simplified``, which the FE solver shares);
+  (assembled by ``solvers.fe.stitch_simplified``, which the FE solver shares);
 - the conductor rail (``solvers.rigid`` builds it).
 """
 from __future__ import annotations
@@ -14,9 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from . import statics, stitch_simplified
-from .catenary_fe import FEAssembly, wire_weights
-from .params import CatenaryParams, StitchSimplificationParams
+from ..fe import statics, stitch_simplified
+from ..fe.assembly import FEAssembly, wire_weights
+from ..params import CatenaryParams, StitchSimplificationParams
 
 
 @dataclass

@@ -1,6 +1,6 @@
 """Pantograph-wire contact, shared by every time-stepping kernel (numba, serial, cached):
 where the contact point is on the contact wire, the contact law, and the complementarity
-test the active-set loop (``solvers.active_set``) applies to each contact after a solve.
+test the active-set loop (``solvers.step.active_set``) applies to each contact after a solve.
 
 Two laws: penalty, F = K d, and Hunt-Crossley / Lankarani-Nikravesh, F = K d^n (1 + D d'),
 D = 3 (1 - e^2) / (4 v_imp), d the penetration and d' its rate over the step.

@@ -32,9 +32,9 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from . import banded
-from .modal_eigen import lowest_modes, single_thread_blas
-from .modal_structure import Structure
+from ..fe import banded
+from .eigen import lowest_modes, single_thread_blas
+from .structure import Structure
 
 FORMAT = 3   # bump when the content of the cache files changes
 

@@ -2,7 +2,7 @@
 (cached), and a run on it (``newmark.integrate``), returned as a ``results.Result``.
 
 The catenary is the FE assembly (stitch wire, if any, modelled directly) or, given
-``stitch``, seed 000's simplified stitch (``solvers.stitch_simplified``, the same assembly the
+``stitch``, seed 000's simplified stitch (``solvers.fe.stitch_simplified``, the same assembly the
 modal solver reduces), whose dampers C'_s are the discrete part C_d of the damping."""
 from __future__ import annotations
 
@@ -12,12 +12,13 @@ from functools import lru_cache
 
 import numpy as np
 
-from . import banded, lines, newmark, pantograph, stitch_simplified
-from .active_set import MAX_ITERATIONS
-from .catenary_fe import FEAssembly
-from .contact import HUNT_CROSSLEY, PENALTY
-from .params import CatenaryParams, ContactParams, PantographParams, RunParams, StitchSimplificationParams
-from .results import Result, end_time, result
+from . import banded, newmark, stitch_simplified
+from ..step import excitation, pantograph
+from ..step.active_set import MAX_ITERATIONS
+from .assembly import FEAssembly
+from ..step.contact import HUNT_CROSSLEY, PENALTY
+from ..params import CatenaryParams, ContactParams, PantographParams, RunParams, StitchSimplificationParams
+from ..step.results import Result, end_time, result
 from .statics import StaticState, built
 
 
@@ -91,7 +92,7 @@ def simulate(cat: CatenaryParams, pantos: list[PantographParams], contact: Conta
     nsteps = int(round(end_time(cat, run) / dt))
     x_start = -run.spacing * np.arange(P, dtype=float)
     zb, zbd = pantograph.base_arrays(pantos, P, dt, nsteps)
-    irr = lines.contact_irregularity(run.irregularity, x_start, run.speed, dt, nsteps)
+    irr = excitation.contact_irregularity(run.irregularity, x_start, run.speed, dt, nsteps)
     law = PENALTY if contact.law == "penalty" else HUNT_CROSSLEY
     cp = cat.dropper_compression_stiffness
     ratio = np.minimum(cp / m.dropper_k, 1.0) if cp > 0 else np.zeros(m.dropper_k.size)
@@ -127,7 +128,7 @@ def simulate(cat: CatenaryParams, pantos: list[PantographParams], contact: Conta
 
 def warm_up() -> None:
     """Load (or compile once) the numba kernels on a tiny model, so timings exclude it."""
-    from .params import WireParams
+    from ..params import WireParams
 
     cat = CatenaryParams(n_spans=2, span_length=20.0, encumbrance=1.0, contact=WireParams(1e4, 1.0, 100.0),
                          messenger=WireParams(1e4, 1.0, 100.0), dropper_positions=(5.0, 15.0))

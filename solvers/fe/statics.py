@@ -18,8 +18,8 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .catenary_fe import FEAssembly, assemble
-from .params import CatenaryParams
+from .assembly import FEAssembly, assemble
+from ..params import CatenaryParams
 
 
 @dataclass

@@ -19,11 +19,11 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from .active_set import MAX_ITERATIONS, settle
+from ..step.active_set import MAX_ITERATIONS, settle
 from .banded import dia_matvec2, dia_matvec_add, ldl_solve
-from .contact import contact_advance, locate, static_penetration
-from .pantograph import contact_point, pantograph_correct, pantograph_predict
-from .timestep import newmark_constants
+from ..step.contact import contact_advance, locate, static_penetration
+from ..step.pantograph import contact_point, pantograph_correct, pantograph_predict
+from ..step.timestep import newmark_constants
 
 
 @nb.njit(cache=True, inline="always")

@@ -15,8 +15,8 @@ import numpy as np
 import scipy.sparse as sp
 
 from . import statics
-from .catenary_fe import MW, FEAssembly, assemble, wire_weights
-from .params import CatenaryParams, StitchSimplificationParams
+from .assembly import MW, FEAssembly, assemble, wire_weights
+from ..params import CatenaryParams, StitchSimplificationParams
 
 
 def outer(dofs, wts, n) -> sp.csr_matrix:

@@ -33,7 +33,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from . import banded
+from ..fe import banded
 
 
 # ARPACK's convergence test, ||OP y - nu y|| <= TOL |nu| (default: machine precision, 10-15 %

@@ -26,8 +26,8 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
-from . import lines
-from .params import PantographParams
+from . import excitation
+from ..params import PantographParams
 
 
 def chain_matrix(values) -> np.ndarray:
@@ -219,7 +219,7 @@ def base_arrays(pantos: list[PantographParams], n: int, dt: float, nsteps: int) 
     zb, zbd = np.zeros((n, nsteps + 1)), np.zeros((n, nsteps + 1))
     for i, p in enumerate(pantos):
         if p.base_motion is not None:
-            zb[i], zbd[i] = lines.base_motion_at(p.base_motion, t)
+            zb[i], zbd[i] = excitation.base_motion_at(p.base_motion, t)
     return zb, zbd
 
 

@@ -18,7 +18,7 @@ forces (which the slack check needs for every dropper). ``integrate`` steps B pa
 variants at once: that pass then serves all of them (``_screen``), and the contact geometry
 of the step is computed once.
 
-Slack droppers (as ``solvers.newmark``): with the Newmark velocity the force of dropper j at
+Slack droppers (as ``solvers.fe.newmark``): with the Newmark velocity the force of dropper j at
 the end of the step is T0 + k e + c e' = keff e + off, keff = k + a1 c; modally
 e = U_j q, e' = a1 e - U_j h (h = a1 q_n + a4 q'_n + a5 q''_n), so the predicted force is
 F*_j = T0_j + k_j U_j ((1 + a1 beta) q* - beta h), one matrix-vector product for all droppers.
@@ -43,11 +43,11 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from .active_set import MAX_ITERATIONS, entry, settle
-from .contact import contact_advance, locate, static_penetration
-from .pantograph import contact_point, pantograph_correct, pantograph_predict
-from .timestep import newmark_constants
-from .vectors import FAST, axpy, dot, dot3, matvec, matvec4
+from ..step.active_set import MAX_ITERATIONS, entry, settle
+from ..step.contact import contact_advance, locate, static_penetration
+from ..step.pantograph import contact_point, pantograph_correct, pantograph_predict
+from ..step.timestep import newmark_constants
+from ..step.vectors import FAST, axpy, dot, dot3, matvec, matvec4
 
 # rigorous bound of the single-precision product: inputs rounded (2u), products (u), any
 # summation order of m terms (gamma_{m-1}); with |sum a_k x_k| <= |a| |x| and a factor 2 of

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .version import NUMERICS_VERSION
+from ..version import NUMERICS_VERSION
 
 FORMAT = 1   # bump when the content of an entry changes
 
@@ -35,8 +35,9 @@ FORMAT = 1   # bump when the content of an entry changes
 def _sources() -> str:
     """Digest of the solvers' source: an entry is only reused by the code that wrote it."""
     h = hashlib.sha256()
-    for f in sorted(Path(__file__).parent.glob("*.py")):
-        h.update(f.name.encode())
+    root = Path(__file__).parents[1]
+    for f in sorted(root.rglob("*.py")):
+        h.update(str(f.relative_to(root)).encode())
         h.update(f.read_bytes())
     return h.hexdigest()
 

@@ -19,8 +19,8 @@ import scipy.optimize as so
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .modal_structure import Structure, overhead
-from .params import CatenaryParams, StitchSimplificationParams
+from ..modal.structure import Structure, overhead
+from ..params import CatenaryParams, StitchSimplificationParams
 
 
 def elasticity(s: Structure, x: np.ndarray) -> np.ndarray:

@@ -17,12 +17,11 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from . import modal
-from .catenary_fe import beam_triplets, grid
-from .modal_basis import load_or_compute
-from .modal_structure import Structure
-from .params import (GRAVITY, ContactParams, HertzParams, ModalParams, PantographParams, RigidParams,
-                     RunParams, WireParams)
+from .. import modal
+from ..fe.assembly import beam_triplets, grid
+from ..modal.basis import load_or_compute
+from ..modal.structure import Structure
+from ..params import (GRAVITY, ContactParams, HertzParams, ModalParams, PantographParams, RigidParams, RunParams, WireParams)
 
 
 def span_frequencies(p: RigidParams, count: int) -> np.ndarray:

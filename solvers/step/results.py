@@ -8,8 +8,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import lines, signals
-from .params import RunParams
+from . import excitation, signals
+from ..params import RunParams
 
 
 @dataclass
@@ -55,7 +55,7 @@ def result(force, height, stages, sup, x_start, run: RunParams, cw_x, cw_w0, sup
     uplift = np.where(np.isfinite(height), height - static_h, 0.0)
     # the contact point follows the wire's surface: its position plus the irregularity dz(x)
     # that enters the contact gap (docs/PHYSICS.md, "Real lines"); RVPCP is its range
-    point = height if run.irregularity is None else height + lines.irregularity_at(run.irregularity, x)
+    point = height if run.irregularity is None else height + excitation.irregularity_at(run.irregularity, x)
     stats = [window_statistics(i, x, filtered, force, point, support_x, sup, run.window, span)
              for i in range(force.shape[0])]
     return Result(t=t, x=x, force=force, force_filtered=filtered, height=height, uplift=uplift,

@@ -8,7 +8,7 @@ masses and the steady arm are lumped masses; messenger supports are rigid or spr
 ends are pinned. Nodes of all wires are numbered together in order of x, so the matrices are
 narrow-banded.
 
-The dynamic model is linear about the static state (``solvers.statics``); dropper slack and
+The dynamic model is linear about the static state (``solvers.fe.statics``); dropper slack and
 contact are the nonlinear terms, handled in the time integration.
 """
 from __future__ import annotations
@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from .params import GRAVITY, CatenaryParams
+from ..params import GRAVITY, CatenaryParams
 
 CW, MW, SW = 0, 1, 2
 

@@ -1,5 +1,5 @@
 """Modal-superposition pantograph-catenary simulation: same inputs, statistics and ``Result``
-(``solvers.results``) as ``solvers.fe``, on the modes of the same FE assembly (``modal_basis``), stepped in modal
+(``solvers.step.results``) as ``solvers.fe``, on the modes of the same FE assembly (``modal_basis``), stepped in modal
 coordinates (``modal_kernel``) with the truncated modes added back statically.
 
 ``simulate(cat, pantos, contact, run, modal, cache_dir)`` for the overhead catenary (stitch
@@ -14,14 +14,15 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
-from . import lines, modal_cache, modal_kernel, pantograph, results
-from .active_set import MAX_ITERATIONS
-from .contact import HUNT_CROSSLEY, PENALTY
-from .memo import bounded_lru
-from .modal_basis import ARRAYS as BASIS_ARRAYS, ModalBasis, load_or_compute
-from .modal_structure import Structure, overhead
-from .params import CatenaryParams, ContactParams, ModalParams, PantographParams, RunParams
-from .results import Result, result
+from ..step import excitation, pantograph, results
+from . import cache as modal_cache, kernel as modal_kernel
+from ..step.active_set import MAX_ITERATIONS
+from ..step.contact import HUNT_CROSSLEY, PENALTY
+from ..memo import bounded_lru
+from .basis import ARRAYS as BASIS_ARRAYS, ModalBasis, load_or_compute
+from .structure import Structure, overhead
+from ..params import CatenaryParams, ContactParams, ModalParams, PantographParams, RunParams
+from ..step.results import Result, result
 
 
 @dataclass
@@ -188,7 +189,7 @@ def run_variants(prep: Prepared, variants: list[list[PantographParams]], contact
     nsteps = int(round(T / dt))
     x_start = -run.spacing * np.arange(P, dtype=float)
     zb, zbd = (a.reshape(B, P, a.shape[1]) for a in pantograph.base_arrays(flat, len(flat), dt, nsteps))
-    irr = lines.contact_irregularity(run.irregularity, x_start, run.speed, dt, nsteps)
+    irr = excitation.contact_irregularity(run.irregularity, x_start, run.speed, dt, nsteps)
     law = PENALTY if contact.law == "penalty" else HUNT_CROSSLEY
     force, height, stages, sup, slack_steps, iters, unconverged, n_exact = modal_kernel.integrate(
         b.omega2, b.damping, b.Ud, prep.Ud32, prep.ud_norm, s.dropper_T0, s.dropper_k, s.dropper_ratio, float(s.beta),
@@ -228,7 +229,7 @@ def simulate(cat: CatenaryParams, pantos: list[PantographParams], contact: Conta
 
 def warm_up() -> None:
     """Compile (or load) the kernel on a tiny model, so that timings exclude it."""
-    from .params import WireParams
+    from ..params import WireParams
 
     cat = CatenaryParams(n_spans=2, span_length=20.0, encumbrance=1.0, contact=WireParams(1e4, 1.0, 100.0),
                          messenger=WireParams(1e4, 1.0, 100.0), dropper_positions=(5.0, 15.0))
@@ -238,13 +239,13 @@ def warm_up() -> None:
                  ModalParams(cutoff_hz=50.0), cache_dir=None)
     # a real catenary's modes come from the sliced shift-invert Lanczos (the tiny model's from a
     # dense eigh): its kernels too, on the same tiny model
-    from .modal_eigen import lowest_modes
+    from .eigen import lowest_modes
 
     s = overhead(cat, 2.0)
     lowest_modes(s.K, s.M, n_modes=4, slice_size=2, dense_below=0)
     # the band LU solve runs only inside the Lanczos operator (compiled into it, not cached on
     # its own): one direct call puts it in numba's disk cache, so no later process finds it cold
-    from . import banded
+    from ..fe import banded
 
     Lm, V, rd, piv, _ = banded.lu_factor(banded.to_general(np.array([[2.0, -1.0], [2.0, -1.0], [2.0, 0.0]])))
     banded.lu_solve(Lm, V, rd, piv, np.ones(3))

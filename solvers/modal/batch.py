@@ -14,9 +14,9 @@ import os
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
-from . import modal
-from .params import ContactParams, PantographParams, RunParams
-from .results import Result
+from .. import modal
+from ..params import ContactParams, PantographParams, RunParams
+from ..step.results import Result
 
 # variants stepped together: the screen's 4 x 4 register blocks are full from 4 on, and
 # beyond 8 the variants' modal states (~10 arrays of m doubles each) leave the L2 cache

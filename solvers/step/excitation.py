@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .params import BaseMotion, Irregularity
+from ..params import BaseMotion, Irregularity
 
 N_HARMONICS = 128
 
