@@ -66,9 +66,10 @@ class StudyResult:
 
     @property
     def exit_status(self) -> int:
-        from .studies.pipeline import SENSITIVITY_KINDS
+        from .study_kinds import find
 
-        return 3 if self.summary["failed_runs"]["count"] and self.summary["kind"] in SENSITIVITY_KINDS else 0
+        kind = find(self.kind)   # a kind not registered in this process: no exit status of its own
+        return kind.failed_exit_status(self.summary["failed_runs"]["count"]) if kind is not None else 0
 
     @property
     def result(self) -> dict:
@@ -112,9 +113,9 @@ class StudyResult:
 
     def figures(self) -> list:
         """Every figure of this kind's report section (plotly Figures, in the reports' theme)."""
-        from .report import KIND_SECTIONS, load_results as _load
+        from .report import kind_sections, load_results as _load
         from .report.html import Plot, Section
-        from .report.style import SpeedColours, themed
+        from .report.style import themed
 
         res = _load(self.folder)
         out: list = []
@@ -125,8 +126,11 @@ class StudyResult:
             elif isinstance(part, Section):
                 for p in part.parts:
                     walk(p)
-        for fn in KIND_SECTIONS.get(self.kind, []):
-            walk(fn(res, SpeedColours(res.speeds)))
+        from .study_kinds import find
+
+        if find(self.kind) is not None:   # a kind not registered here has no figures
+            for sec in kind_sections(res):
+                walk(sec)
         return out
 
     def plot(self, index: int = 0):
@@ -389,12 +393,13 @@ class ParetoResult(StudyResult):
         return dict(self.knee.get("parameters") or {})
 
 
-KINDS = {"oat": OATResult, "local": LocalResult, "morris": MorrisResult, "sobol": SobolResult,
-         "optimise": OptimiseResult, "optimize": OptimiseResult, "recommend": RecommendResult, "pareto": ParetoResult}
-
-
 def result_for(summary: dict, folder: Path, reports: Path | None = None) -> StudyResult:
-    return KINDS.get(summary.get("kind"), StudyResult)(summary, Path(folder), reports)
+    """The result object of the summary's kind (its registry entry's class; the base class for a
+    kind not registered in this process)."""
+    from .study_kinds import find
+
+    kind = find(summary.get("kind"))
+    return (kind.result_class() if kind is not None else StudyResult)(summary, Path(folder), reports)
 
 
 def load_results(folder: str | Path, reports: str | Path | None = None) -> StudyResult:

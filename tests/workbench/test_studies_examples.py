@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 
 from workbench import cli
-from workbench.studies import KINDS
+from workbench.study_kinds import names
 
 EXAMPLES = sorted((Path(__file__).parents[2] / "studies" / "examples").glob("*.yaml"))
 
@@ -14,7 +14,7 @@ EXAMPLES = sorted((Path(__file__).parents[2] / "studies" / "examples").glob("*.y
 def test_an_example_for_every_kind():
     import yaml
 
-    assert {yaml.safe_load(p.read_text())["kind"] for p in EXAMPLES} == set(KINDS)
+    assert {yaml.safe_load(p.read_text())["kind"] for p in EXAMPLES} == set(names())
 
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=[p.stem for p in EXAMPLES])

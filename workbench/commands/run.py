@@ -44,7 +44,8 @@ def add_parser(subparsers) -> None:
 
 
 def main(args) -> int:
-    from ..studies.pipeline import SENSITIVITY_KINDS, describe, prepare, run_study
+    from ..studies.pipeline import describe, prepare, run_study
+    from ..study_kinds import get as study_kind
 
     if args.reports is None:
         args.reports = str(Path(args.results).parent / "reports")
@@ -75,8 +76,8 @@ def main(args) -> int:
         out = write_report(Path(args.results) / summary["study"], Path(args.reports) / f"{summary['study']}.html")
         print(f"report: {out}")
     failed = summary["failed_runs"]
-    if failed["count"] and summary["kind"] in SENSITIVITY_KINDS:
+    status = study_kind(summary["kind"]).failed_exit_status(failed["count"])
+    if status:
         print(f"error: {failed['count']} of {prov['runs']} runs failed; the indices leave them out; listed in "
               f"{Path(args.results) / summary['study'] / failed['file']}", file=sys.stderr)
-        return 3
-    return 0
+    return status

@@ -3,7 +3,7 @@
 ``write_report(results_dir, out)`` reads ``results/<study>/`` (never simulates) and writes one
 self-contained HTML page with plotly.js embedded once.  Sections: headline, model,
 provenance, failed runs and warnings, nominal statistics with EN 50367 verdicts, nominal contact-force histories, then
-the sections of the study's kind (one module each).
+the sections of the study's kind (one module each, named by the kind's entry in ``workbench/study_kinds.py``).
 """
 from __future__ import annotations
 
@@ -11,35 +11,29 @@ import sys
 import types
 from pathlib import Path
 
-from . import local, morris, next_steps, oat, optimise, pareto, recommend, sobol, statics, trust
+from . import next_steps, statics, trust
+from .. import study_kinds
 from .common import histories_section, model_section, provenance_section, statistics_section
 from .html import Note, Page, Section
 from ..standards import FAIL, PASS, en50367_checks, overall
 from .load import Results, load_results, speed_label
 from .style import SpeedColours
 
-__all__ = ["KIND_SECTIONS", "Results", "default_output", "load_results", "render_report", "write_report"]
+__all__ = ["Results", "default_output", "kind_sections", "load_results", "render_report", "write_report"]
 
-KIND_SECTIONS = {
-    "oat": [oat.section],
-    "local": [local.section],
-    "morris": [morris.section],
-    "sobol": [sobol.section],
-    "optimise": [optimise.section],
-    "optimize": [optimise.section],
-    "recommend": [recommend.section],
-    "pareto": [pareto.section],
-}
-
-
-KIND_TITLES = {
-    "oat": "one-at-a-time sensitivity", "local": "local sensitivity", "morris": "Morris screening",
-    "sobol": "Sobol' sensitivity", "optimise": "optimisation", "optimize": "optimisation",
-    "recommend": "pantograph recommendation", "pareto": "Pareto front",
-}
+def kind_sections(res: Results, colours: SpeedColours | None = None) -> list[Section]:
+    """The report sections of the study's kind (its registry entry); for a kind not registered in
+    this process, one section saying so."""
+    kind = study_kinds.find(res.kind)
+    if kind is None:
+        s = Section("kind", f"{res.kind} results")
+        s.add(Note(f"No report sections for study kind '{res.kind}' (registered: {', '.join(study_kinds.names())}; "
+                   "a kind from outside the package is registered by importing its module).", "warn"))
+        return [s]
+    colours = colours if colours is not None else SpeedColours(res.speeds)
+    return [fn(res, colours) for fn in kind.report_sections()]
 
 
-OPTIMUM_KINDS = ("optimise", "optimize", "recommend")   # kinds whose section draws optimum/ against nominal/
 FAIL_LINE = "nominal design FAILS EN 50367"   # the study layer's headline line (pipeline.nominal_checks)
 
 
@@ -108,27 +102,22 @@ def build_page(res: Results) -> Page:
     banner = verdict_notes(res)
     if any(n.level == "bad" and "FAILS" in n.text for n in banner):   # said in the banner, with its reasons
         headline = "\n".join(line for line in headline.splitlines() if not line.startswith(FAIL_LINE))
-    page = Page(f"{res.study} — {KIND_TITLES.get(res.kind, res.kind + ' study')}", headline, meta)
+    kind = study_kinds.find(res.kind)
+    page = Page(f"{res.study} — {kind.title if kind else res.kind + ' study'}", headline, meta)
     page.banner = banner
     if not res.summary.get("headline"):
         page.headline = "summary.json has no headline."
-    kind_fns = KIND_SECTIONS.get(res.kind)
-    if kind_fns is None:
-        s = Section("kind", f"{res.kind} results")
-        s.add(Note(f"No report sections for study kind '{res.kind}' (known: {', '.join(sorted(KIND_SECTIONS))}).", "warn"))
-        kind = [s]
-    else:
-        kind = [fn(res, colours) for fn in kind_fns]
+    sections = kind_sections(res, colours)
     has_case = res.nominal_case() is not None
     page.add(trust.section(res))
     todo = next_steps.section(res)
     if todo is not None:
         page.add(todo)
-    for sec in kind:
+    for sec in sections:
         page.add(sec)
     page.add(statistics_section(res))
     if has_case or res.nominal:   # optimise and recommend draw the nominal with the optimum
-        drawn = tuple(v for v in res.nominal if v in res.optimum) if res.kind in OPTIMUM_KINDS else ()
+        drawn = tuple(v for v in res.nominal if v in res.optimum) if kind and kind.optimum_histories else ()
         page.add(histories_section(res, colours, drawn))
     st = statics.section(res)
     if st is not None:

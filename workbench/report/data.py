@@ -52,10 +52,6 @@ def runs_for(res: Results, pantograph: int | None = None) -> pd.DataFrame | None
     return df
 
 
-def speeds_of(df: pd.DataFrame) -> list[float]:
-    return sorted(float(v) for v in df["speed_kmh"].unique())
-
-
 def nominal_of(res: Results) -> dict[str, float]:
     return {p["path"]: float(p["nominal"]) for p in res.parameters if _isnum(p.get("nominal"))}
 

@@ -4,13 +4,12 @@ it), and the warnings and failed checks that touch the answer (look at them befo
 Read from summary.json and runs.parquet only."""
 from __future__ import annotations
 
+from .. import study_kinds
 from .buildable import bound_notes
 from .data import runs_for
 from .html import Note, Section
 from .load import Results, speed_label
 from .optimise import Target, bound_side, capped_searches, objective_column, rows_at, targets_of
-
-KINDS = ("optimise", "optimize", "recommend", "pareto")
 
 
 def _bounds(res: Results, targets: list[Target], col: str) -> list[Note]:
@@ -90,7 +89,8 @@ def _warnings(res: Results, targets: list[Target]) -> list[str]:
 
 
 def section(res: Results) -> Section | None:
-    if res.kind not in KINDS:
+    kind = study_kinds.find(res.kind)
+    if kind is None or not kind.next_steps:
         return None
     s = Section("next", "What to do next",
                 intro="Read from the answer before using it: parameters on a bound, searches stopped by a cap, "

@@ -26,12 +26,6 @@ def step_colours(steps: list[float]) -> dict[float, str]:
     return out
 
 
-def colour_titles(fig: go.Figure, colours: dict[str, str]) -> None:
-    for a in fig.layout.annotations:
-        if a.text in colours:
-            a.font = dict(color=colours[a.text], size=14)
-
-
 def order_parameters(eff: pd.DataFrame, nom: pd.DataFrame, output: str) -> list[str]:
     """Parameters by decreasing largest |change of the output from nominal| over all speeds and
     steps (the tornado order)."""

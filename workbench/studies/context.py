@@ -63,14 +63,18 @@ class Context:
                  store: Store, jobs: int = 1, scheduler: str | None = None, progress: bool = True):
         self.study, self.source, self.kind, self.base_dir = study, source, kind_module, base_dir
         self.model = load_model(study, source, base_dir)
-        kind = study.kind
-        if study.objectives is not None and kind != "pareto":
-            raise ConfigError(f"{source}: objectives: only for kind 'pareto'; kind '{kind}' has one objective")
-        if kind == "pareto" and not study.objectives:
-            raise ConfigError(f"{source}: objectives: kind 'pareto' needs a list of objectives "
+        from ..study_kinds import get, joined, kinds
+
+        kind, spec = study.kind, get(study.kind)   # the kind's registry entry
+        multi = joined(f"'{k.name}'" for k in kinds() if k.multi_objective)
+        design = joined(k.name for k in kinds() if k.design)
+        if study.objectives is not None and not spec.multi_objective:
+            raise ConfigError(f"{source}: objectives: only for kind {multi}; kind '{kind}' has one objective")
+        if spec.multi_objective and not study.objectives:
+            raise ConfigError(f"{source}: objectives: kind '{kind}' needs a list of objectives "
                               "(each {output, pantograph, goal, speed})")
-        if study.scenarios and kind not in ("optimise", "recommend", "pareto"):
-            raise ConfigError(f"{source}: scenarios: only for kinds optimise, recommend and pareto")
+        if study.scenarios and not spec.design:
+            raise ConfigError(f"{source}: scenarios: only for kinds {design}")
         from .scenarios import scenario_models
         self.scenario_models = scenario_models(self)
         self.options = checked(kind_module.Options, study.options, source, "options.")
@@ -121,9 +125,9 @@ class Context:
         for name, model in [(None, self.model), *self.scenario_models.items()]:
             if model.is_simulation:
                 model.solver_kind = (lambda values, m=model, sc=name: self.solver_plan.kind(m, sc, values))
-        if study.objective.realisations != "mean" and kind not in ("optimise", "recommend", "pareto"):
+        if study.objective.realisations != "mean" and not spec.design:
             raise ConfigError(f"{source}: objective.realisations: '{study.objective.realisations}' is for kinds "
-                              "optimise, recommend and pareto; a sensitivity study analyses the mean")
+                              f"{design}; a sensitivity study analyses the mean")
         self._runner = None
         self.rows: list[dict] = []     # one per (run asked for, pantograph); point = n-th run asked
         self.realisation_rows: list[dict] = []   # realisations > 1: one per (point, realisation, pantograph)

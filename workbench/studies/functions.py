@@ -211,11 +211,6 @@ def _zdt1_inputs(o):
     return {f"x{i}": (0.0, 1.0, 0.5) for i in range(1, int(o.get("n", 5)) + 1)}
 
 
-def zdt1_front(f1):
-    """ZDT1's analytic front: f2 = 1 - sqrt(f1), f1 in [0, 1]."""
-    return 1.0 - math.sqrt(f1)
-
-
 def _srn(x, v, o):
     """SRN (Srinivas & Deb 1994), constrained: f1 = 2 + (x1-2)^2 + (x2-1)^2, f2 = 9 x1 - (x2-1)^2,
     g1 = x1^2 + x2^2 - 225 <= 0, g2 = x1 - 3 x2 + 10 <= 0, x in [-20, 20]^2.  As f1 + f2 =

@@ -17,7 +17,7 @@ import yaml
 from ..execute import execute
 from ..config import ConfigError
 from ..store import Store, atomic_write, canonical_json, run_key
-from . import KINDS, kind_module
+from .. import study_kinds
 from .context import Context, Point
 from .spec import Study, checked, read_study
 from .steps import speed_label
@@ -62,11 +62,9 @@ def prepare(study, *, jobs: int | None = None, scheduler: str | None = None,
     mapping as the file would hold it, or a ``Study`` (relative model files then resolve against
     the working directory)."""
     study, text, path, base, stem = _source(study)
-    if study.kind not in KINDS:
-        raise ConfigError(f"{path}: kind: unknown kind '{study.kind}'; allowed: {', '.join(KINDS)}")
     if study.name is not None and (not study.name or "/" in study.name or study.name.startswith(".")):
         raise ConfigError(f"{path}: name: '{study.name}' must be a plain folder name")
-    ctx = Context(study, path, base, kind_module(study.kind),
+    ctx = Context(study, path, base, study_kinds.get(study.kind).study,
                   store=Store(store or study.execution.store), jobs=jobs or study.execution.jobs,
                   scheduler=scheduler or study.execution.scheduler, progress=progress)
     ctx.text = text
@@ -125,7 +123,7 @@ def describe(ctx: Context) -> str:
              f"speeds {', '.join(map(speed_label, ctx.speeds))} km/h, objective {ctx.output} of pantograph {ctx.pantograph}"]
     for p in ctx.params:
         lines.append(f"  {p.path}: nominal {p.nominal}, bounds {list(p.bounds) if p.bounds else '-'}"
-                     + (f", {p.segments} segments ({p.bits} bits)" if ctx.study.kind in ("optimise", "recommend", "pareto") else ""))
+                     + (f", {p.segments} segments ({p.bits} bits)" if study_kinds.get(ctx.study.kind).design else ""))
     big = False
     if hasattr(ctx.kind, "plan"):
         each = f" x {ctx.realisations} realisations" if ctx.realisations > 1 else ""
@@ -173,7 +171,6 @@ def _provenance(ctx: Context, res: dict, wall: float) -> dict:
             "created": datetime.now(timezone.utc).isoformat(timespec="seconds")}
 
 
-SENSITIVITY_KINDS = ("oat", "local", "morris", "sobol")   # a failed run spoils their indices: exit 3
 FAILED_RUNS_FILE = "failed_runs.json"
 REALISATIONS_FILE = "realisations.parquet"
 
@@ -190,10 +187,7 @@ def realisations_summary(ctx: Context) -> dict:
     if n > 1:
         out["confidence"] = CONFIDENCE
         out["file"] = REALISATIONS_FILE
-        out["use"] = ("paired differences against the nominal on the same realisations"
-                      if ctx.study.kind in ("oat", "local") else
-                      "indices of the mean over the realisations" if ctx.study.kind in ("morris", "sobol") else
-                      "objective and constraints on the mean over the realisations")
+        out["use"] = study_kinds.get(ctx.study.kind).realisations
     return out
 
 
@@ -239,8 +233,8 @@ def _trust(ctx: Context, folder: Path) -> tuple[dict, dict, list[str]]:
     warnings = {"runs": len(ctx.warned), "by_code": by_code}
     lines = []
     if ctx.failures:
-        how = ("treated as infeasible designs" if ctx.study.kind not in SENSITIVITY_KINDS
-               else "left out of the indices")
+        how = ("left out of the indices" if study_kinds.get(ctx.study.kind).sensitivity
+               else "treated as infeasible designs")
         lines.append(f"{len(ctx.failures)} runs failed ({how}); listed in {folder / FAILED_RUNS_FILE}")
     if by_code:
         lines.append(f"{len(ctx.warned)} runs carry warnings: "

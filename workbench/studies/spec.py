@@ -164,7 +164,8 @@ class Study(_Strict):
     name: Optional[str] = Field(None, description="results folder name; default: the file name (a study given in "
                                 "Python: <kind>_<hash of its content>)")
     description: str = ""
-    kind: str = Field(description="oat, local, morris, sobol, optimise, recommend or pareto")
+    kind: str = Field(description="a registered study kind (workbench/study_kinds.py; the package's are in "
+                                  "docs/STUDIES.md)")
     model: ModelSpec
     speeds_kmh: list[float] = Field(default_factory=list, description="running speeds [km/h]")
     pantographs: Pantographs = Pantographs()
@@ -181,6 +182,14 @@ class Study(_Strict):
     parameters: list[Parameter] = Field(min_length=1)
     calibration: Optional[Calibration] = None
     options: dict[str, Any] = Field(default_factory=dict, description="kind-specific options")
+
+    @field_validator("kind")
+    @classmethod
+    def _registered(cls, v):
+        from ..study_kinds import get
+
+        get(v)   # ValueError naming the registered kinds
+        return v
 
     @field_validator("scenarios")
     @classmethod
