@@ -11,7 +11,7 @@ from plotly.subplots import make_subplots
 from .data import oat_effects, output_columns, step_label
 from .html import Note, Plot, Raw, Section, Table, esc
 from .load import Results, speed_label
-from .style import TOP_LEGEND, FORCE_OUTPUTS, NOMINAL_COLOUR, OUTPUTS, SpeedColours, fmt, output_label, parameter_label
+from .style import TOP_LEGEND, FORCE_OUTPUTS, NOMINAL_COLOUR, OUTPUTS, SpeedColours, fmt, output_label
 
 NEG = ["#2166ac", "#4393c3", "#92c5de", "#053061"]
 POS = ["#b2182b", "#d6604d", "#f4a582", "#67001f"]

@@ -222,11 +222,11 @@ def probe_value(ctx, param, side: str) -> float | None:
     return None if x == edge else float(x)
 
 
-def beyond_bound(prob, a, bound: dict, label: str) -> dict:
+def beyond_bound(assessor, a, bound: dict, label: str) -> dict:
     """{path: {side, bound, value, objective, objective_change, objective_change_pct, feasible,
     violations}} of the design ``a`` (an Assessment) with each parameter in ``bound`` moved past
     its bound alone (value null, and a ``reason``, where the schema's range ends there)."""
-    ctx = prob.ctx
+    ctx = assessor.ctx
     params = {p.path: p for p in ctx.params}
     out, designs, paths = {}, [], []
     for path, side in bound.items():
@@ -241,13 +241,13 @@ def beyond_bound(prob, a, bound: dict, label: str) -> dict:
         paths.append(path)
     if not designs:
         return out
-    res = prob.assess(designs, [{"phase": "beyond_bound", "parameter": q, "individual": i} for i, q in enumerate(paths)],
+    res = assessor.assess(designs, [{"phase": "beyond_bound", "parameter": q, "individual": i} for i, q in enumerate(paths)],
                       f"{label} beyond the bounds")
     for path, r in zip(paths, res):
         change = r.f - a.f
         out[path].update({"objective": r.f, "objective_change": change,
                           "objective_change_pct": 100.0 * change / abs(a.f) if a.f else None,
-                          "feasible": r.cv == 0, "violations": {n: g for (n, _), g in zip(prob.constraints, r.g)},
+                          "feasible": r.cv == 0, "violations": {n: g for (n, _), g in zip(assessor.constraints, r.g)},
                           **({"failed": r.failed} if r.failed else {})})
     return out
 

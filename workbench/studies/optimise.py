@@ -8,7 +8,9 @@ best design a grid descent evaluates the 2k neighbours (one grid step in each pa
 together and moves to the best one while it improves; an optional continuous pattern
 search (compass search, steps halving from ``initial_step`` to ``min_step`` grid cells)
 refines off the grid.  A design is better if it violates less, then if its objective is
-lower.
+lower.  The GA, the descent and the pattern search are ``workbench/studies/search.py``'s
+(shared with ``recommend`` and ``pareto``); ``Assessor`` here gives them each design's
+objective and constraints.
 
 Constraints (``constraints``), each aggregated as its worst value over speeds and
 pantographs, feasible when <= 0: ``en50367`` mean-force window 0.00047 v^2 + 60 <= Fm <=
@@ -54,46 +56,20 @@ the optimum may lie beyond it: widen the bounds if the design allows.  The headl
 from __future__ import annotations
 
 import math
-
-from dataclasses import dataclass
 from typing import Literal, Optional, Union
 
-import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from .. import outputs
 from ..config import ConfigError
 from ..standards import EN50367_STD_RATIO, en50367_mean_window
 from .buildable import (DesignConstraint, StaticCharacteristic, beyond_bound, bound_lines, check_min_damping,
                         constraint_unit, curve, design_constraints, margins_text)
-from .context import Context, Eval, Point
+from .context import Context, Point
 from .gray import Grid
+from .search import Assessment, DescentOptions, GAOptions, PatternOptions, _O, descent, ga, pattern
 from .optimise_surrogate import SurrogateSearch
 from .steps import speed_label
-
-
-class _O(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-
-
-class GAOptions(_O):
-    population: int = Field(100, ge=2, le=100000, description="individuals per generation (seed 004: 100)")
-    generations: int = Field(20, ge=1, le=10000, description="generations (seed 004: 20)")
-    seed: int = Field(1, ge=0, description="random seed of the GA")
-    crossover: Literal["two_point", "uniform"] = "two_point"
-    mutation_rate: Optional[float] = Field(None, gt=0, le=0.5, description="bit-flip probability; default 1/bits")
-
-
-class DescentOptions(_O):
-    enabled: bool = True
-    max_iterations: int = Field(100, ge=1, le=100000, description="moves at most")
-
-
-class PatternOptions(_O):
-    enabled: bool = False
-    initial_step: float = Field(0.5, gt=0, le=100, description="first step, in grid cells")
-    min_step: float = Field(0.05, gt=0, le=100, description="stop below this step, in grid cells")
-    max_evaluations: int = Field(400, ge=1, le=1000000)
 
 
 class Limit(_O):
@@ -177,42 +153,9 @@ def constraint_set(ctx: Context, cons: Constraints) -> list[tuple[str, callable]
     return out + design_constraints(ctx, cons)
 
 
-@dataclass
-class Assessment:
-    values: dict[str, float]
-    f: float
-    g: list[float]
-    evals: dict[float, Eval]     # speed -> run, in the first scenario (the model itself without scenarios)
-    sign: float = 1.0            # -1 when the objective is maximised
-    cells: dict = None           # (scenario, speed) -> run, every scenario
-    per: dict = None             # (scenario, speed) -> objective value
-
-    @property
-    def failed(self) -> str | None:
-        """Why a run of this design failed (it is then infeasible, worse than any run that worked)."""
-        return next((e.error for e in (self.cells or self.evals).values() if e.failed), None)
-
-    @property
-    def cv(self) -> float:
-        if self.failed:
-            return math.inf
-        return float(sum(max(0.0, x) for x in self.g))
-
-    def rank(self) -> tuple:
-        return (self.failed is not None, self.cv > 0, self.cv, self.sign * self.f)
-
-    def pymoo_fg(self, ng: int) -> tuple[float, list[float]]:
-        """(F, G) for pymoo: a failed design gets the worst finite values, so it is infeasible."""
-        if self.failed:
-            return FAILED, [FAILED] * ng
-        return self.sign * self.f, self.g
-
-
-FAILED = 1e30   # objective and constraint violation given to pymoo for a failed design
-
-
-class Problem:
-    """Objective and constraints of one optimisation target (one speed, or all)."""
+class Assessor:
+    """The objective and constraints of one optimisation target (one speed, or all): assesses
+    designs from their runs at each (scenario, speed) of the target."""
 
     def __init__(self, ctx: Context, speeds: list[float], opts: Options, scenarios=None):
         self.ctx, self.speeds, self.opts = ctx, speeds, opts
@@ -259,112 +202,11 @@ class Problem:
         return out
 
 
-# --------------------------------------------------------------------------- search
-def _ga(prob: Problem, grid: Grid, opts: GAOptions, label: str):
-    from pymoo.algorithms.soo.nonconvex.ga import GA
-    from pymoo.core.evaluator import Evaluator
-    from pymoo.core.problem import Problem as PymooProblem
-    from pymoo.operators.crossover.pntx import TwoPointCrossover
-    from pymoo.operators.crossover.ux import UniformCrossover
-    from pymoo.operators.mutation.bitflip import BitflipMutation
-    from pymoo.operators.sampling.rnd import BinaryRandomSampling
-    from pymoo.problems.static import StaticProblem
-    from pymoo.termination import get_termination
-
-    ng = len(prob.constraints)
-    pp = PymooProblem(n_var=grid.nbits, n_obj=1, n_ieq_constr=ng, xl=0, xu=1, vtype=bool)
-    cross = TwoPointCrossover() if opts.crossover == "two_point" else UniformCrossover()
-    alg = GA(pop_size=opts.population, sampling=BinaryRandomSampling(), crossover=cross,
-             mutation=BitflipMutation(prob_var=opts.mutation_rate), eliminate_duplicates=True)
-    alg.setup(pp, termination=get_termination("n_gen", opts.generations), seed=opts.seed, verbose=False)
-    history, evaluations, gen = [], 0, 0
-    best: Assessment | None = None
-    while alg.has_next():
-        pop = alg.ask()
-        idx = [grid.decode(x.astype(int)) for x in pop.get("X")]
-        designs = [design(prob.ctx, grid, k) for k in idx]
-        tags = [{"phase": "ga", "generation": gen, "individual": i} for i in range(len(idx))]
-        res = prob.assess(designs, tags, f"{label} GA {gen + 1}/{opts.generations}")
-        fg = [a.pymoo_fg(ng) for a in res]
-        kw = {"F": np.array([[f] for f, _ in fg])}
-        if ng:
-            kw["G"] = np.array([g for _, g in fg])
-        Evaluator().eval(StaticProblem(pp, **kw), pop)
-        alg.tell(infills=pop)
-        evaluations += len(res)
-        top = min(res, key=Assessment.rank)
-        if best is None or top.rank() < best.rank():
-            best, best_idx = top, idx[res.index(top)]
-        history.append({"generation": gen, "best_objective": best.f, "best_feasible": best.cv == 0,
-                        "offspring_best": top.f, "feasible": sum(a.cv == 0 for a in res),
-                        "evaluations": evaluations})
-        gen += 1
-    return best, best_idx, history
-
-
-def design(ctx: Context, grid: Grid, index) -> dict[str, float]:
-    return {p.path: grid.value(j, k) for j, (p, k) in enumerate(zip(ctx.params, index))}
-
-
-def _descent(prob: Problem, grid: Grid, start: Assessment, index: list[int], opts: DescentOptions, label: str):
-    cur, cur_idx, path = start, list(index), [{"values": start.values, "objective": start.f}]
-    for it in range(opts.max_iterations):
-        nbrs = []
-        for j, (_, _, n) in enumerate(grid.axes):
-            for d in (-1, 1):
-                if 0 <= cur_idx[j] + d <= n:
-                    k = list(cur_idx)
-                    k[j] += d
-                    nbrs.append(k)
-        if not nbrs:
-            break
-        res = prob.assess([design(prob.ctx, grid, k) for k in nbrs],
-                          [{"phase": "descent", "generation": it, "individual": i} for i in range(len(nbrs))],
-                          f"{label} descent {it + 1}")
-        top = min(range(len(res)), key=lambda i: res[i].rank())
-        if not res[top].rank() < cur.rank():
-            break
-        cur, cur_idx = res[top], nbrs[top]
-        path.append({"values": cur.values, "objective": cur.f})
-    return cur, cur_idx, path
-
-
-def _pattern(prob: Problem, grid: Grid, start: Assessment, opts: PatternOptions, label: str):
-    ctx = prob.ctx
-    cells = [grid.cell(j) for j in range(len(grid.axes))]
-    step = [opts.initial_step * c for c in cells]
-    cur, evals, moves, it = start, 0, 0, 0
-    while evals < opts.max_evaluations and any(s >= opts.min_step * c for s, c in zip(step, cells)):
-        polls = []
-        for j, p in enumerate(ctx.params):
-            lo, hi = p.bounds
-            for d in (-1, 1):
-                x = min(max(cur.values[p.path] + d * step[j], lo), hi)
-                if x != cur.values[p.path]:
-                    polls.append({**cur.values, p.path: x})
-        polls = polls[: max(0, opts.max_evaluations - evals)]
-        if not polls:
-            break
-        res = prob.assess(polls, [{"phase": "pattern", "generation": it, "individual": i} for i in range(len(polls))],
-                          f"{label} pattern {it + 1}")
-        evals += len(res)
-        it += 1
-        top = min(res, key=Assessment.rank)
-        if top.rank() < cur.rank():
-            cur, moves = top, moves + 1
-        else:
-            step = [s / 2 for s in step]
-    # stopped by max_evaluations before its step fell below min_step: it may still improve
-    capped = evals >= opts.max_evaluations and any(s >= opts.min_step * c for s, c in zip(step, cells))
-    return cur, {"moves": moves, "evaluations": evals, "values": cur.values, "objective": cur.f,
-                 "max_evaluations": opts.max_evaluations, "capped": capped}
-
-
-def _summary(prob: Problem, a: Assessment) -> dict:
+def _summary(assessor: Assessor, a: Assessment) -> dict:
     return {"objective": a.f, "feasible": a.cv == 0,
-            "violations": {n: g for (n, _), g in zip(prob.constraints, a.g)},
+            "violations": {n: g for (n, _), g in zip(assessor.constraints, a.g)},
             **({"failed": a.failed} if a.failed else {}),
-            **({"by_scenario": by_scenario(a.per)} if any(n for n, _ in prob.scenarios) else {})}
+            **({"by_scenario": by_scenario(a.per)} if any(n for n, _ in assessor.scenarios) else {})}
 
 
 def by_scenario(per: dict) -> dict:
@@ -377,33 +219,33 @@ def by_scenario(per: dict) -> dict:
 
 def optimise_target(ctx: Context, speeds: list[float], opts: Options, label: str, scenarios=None) -> dict:
     ctx.require_bounds()
-    prob = Problem(ctx, speeds, opts, scenarios)
+    assessor = Assessor(ctx, speeds, opts, scenarios)
     grid = Grid([(p.bounds[0], p.bounds[1], p.segments) for p in ctx.params])
-    nominal = prob.assess([{}], [{"phase": "nominal"}], f"{label} nominal")[0]
+    nominal = assessor.assess([{}], [{"phase": "nominal"}], f"{label} nominal")[0]
     info = None
     if opts.surrogate is not None:   # the best simulated design of a GP search, in the GA's place
         from .optimise_surrogate import search
 
-        best, idx, history, info = search(prob, grid, opts.surrogate, label)
+        best, idx, history, info = search(assessor, grid, opts.surrogate, label)
     else:
-        best, idx, history = _ga(prob, grid, opts.ga, label)
-    out = {"speeds": speeds, "nominal": _summary(prob, nominal),
+        best, idx, history = ga(assessor, grid, opts.ga, label)
+    out = {"speeds": speeds, "nominal": _summary(assessor, nominal),
            "ga": {"history": history, "best": {"values": best.values, "grid_index": idx, "objective": best.f}},
            "descent": None, "pattern_search": None, **({"surrogate": info} if info else {})}
     if opts.descent.enabled:
-        best, idx, path = _descent(prob, grid, best, idx, opts.descent, label)
+        best, idx, path = descent(assessor, grid, best, idx, opts.descent, label)
         # every iteration either moves or stops the descent: moves == max_iterations is a descent
         # stopped by its cap while still improving (the report flags it)
         out["descent"] = {"moves": len(path) - 1, "path": path, "max_iterations": opts.descent.max_iterations,
                           "capped": len(path) - 1 >= opts.descent.max_iterations}
     if opts.pattern_search.enabled:
-        best, out["pattern_search"] = _pattern(prob, grid, best, opts.pattern_search, label)
+        best, out["pattern_search"] = pattern(assessor, grid, best, opts.pattern_search, label)
         idx = None
     cal = ctx.calibration.path if ctx.calibration else None
     edge = at_bound(ctx, best.values)
     out["optimum"] = {"values": best.values, "grid_index": idx, "at_bound": edge,
-                      "beyond_bound": beyond_bound(prob, best, edge, label),
-                      **_summary(prob, best),
+                      "beyond_bound": beyond_bound(assessor, best, edge, label),
+                      **_summary(assessor, best),
                       "outputs": {speed_label(v): e.outputs[ctx.pantograph] for v, e in best.evals.items()},
                       "calibrated": {speed_label(v): e.values[cal] for v, e in best.evals.items()} if cal else None}
     out["improvement_pct"] = 100 * (best.f - nominal.f) / abs(nominal.f) if nominal.f else None

@@ -142,9 +142,9 @@ def _score(models, U, best: float | None) -> np.ndarray:
     return sg.expected_improvement(mu, sd, best) * pof
 
 
-def search(prob, grid, s: SurrogateSearch, label: str):
+def search(assessor, grid, s: SurrogateSearch, label: str):
     """(best simulated Assessment, its grid index, history in the GA's format, surrogate info)."""
-    from .optimise import Assessment, design
+    from .search import Assessment, design
 
     k = len(grid.axes)
     top = np.array([a[2] for a in grid.axes])
@@ -154,7 +154,7 @@ def search(prob, grid, s: SurrogateSearch, label: str):
     models = _Models(s.seed)
 
     def simulate(idxs, it):
-        res = prob.assess([design(prob.ctx, grid, list(c)) for c in idxs],
+        res = assessor.assess([design(assessor.ctx, grid, list(c)) for c in idxs],
                           [{"phase": "surrogate", "generation": it, "individual": i} for i in range(len(idxs))],
                           f"{label} surrogate {len(done) + len(idxs)}/{s.runs}")
         done.update(zip(idxs, res))

@@ -47,14 +47,11 @@ from ..config import ConfigError
 from .context import Context
 from .gray import Grid
 from .buildable import constraint_unit
-from .optimise import FAILED, Constraints, GAOptions, Problem, _O, constraint_set, design, scenario_list
+from .optimise import Assessor, Constraints, constraint_set, scenario_list
+from .search import KNEE, GAOptions, _O, knee, nondominated, nsga
 from .optimise_surrogate import SurrogateSearch
 from .scenarios import aggregate
 from .steps import speed_label
-
-KNEE = ("farthest front point from the hyperplane through the extreme points, objectives normalised "
-        "to [0, 1] on the front (two objectives: the line between the two ends)")
-
 
 class NSGAOptions(GAOptions):
     population: int = Field(60, ge=4, le=100000, description="individuals per generation")
@@ -77,7 +74,7 @@ class Options(_O):
     surrogate: Optional[SurrogateSearch] = Field(
         None, description="GP-assisted search (ParEGO) instead of NSGA-II (pareto_surrogate.py)")
 
-    # what optimise's Problem reads
+    # what optimise's Assessor reads
     weights: None = None
     speeds: Literal["each"] = "each"
 
@@ -111,12 +108,12 @@ class Objectives:
             raise ConfigError(f"{ctx.source}: objectives: two objectives are the same ({', '.join(labels)}); "
                               "give different outputs, speeds or labels")
 
-    def values(self, ctx: Context, prob: Problem, cells: dict) -> list[float]:
+    def values(self, ctx: Context, assessor: Assessor, cells: dict) -> list[float]:
         """Each objective's value (natural sign) from a design's (scenario, speed) runs."""
         out = []
         for o in self.items:
-            keys = [c for c in prob.cells if o["speed"] is None or abs(c[1] - o["speed"]) < 1e-9]
-            ws = [prob.cell_weights[prob.cells.index(c)] for c in keys]
+            keys = [c for c in assessor.cells if o["speed"] is None or abs(c[1] - o["speed"]) < 1e-9]
+            ws = [assessor.cell_weights[assessor.cells.index(c)] for c in keys]
             xs = [float(cells[c].outputs[o["pantograph"]][o["output"]]) for c in keys]
             out.append(aggregate(xs, ws, ctx.options.aggregate, ctx.options.k, o["sign"]))
         return out
@@ -133,129 +130,41 @@ class _Design:
         return math.inf if self.failed else float(sum(max(0.0, x) for x in self.g))
 
 
-def _assess(ctx, prob, objs, designs, index, tags, desc) -> list[_Design]:
+def _assess(ctx, assessor, objs, designs, index, tags, desc) -> list[_Design]:
     out = []
-    for d, k, cells in zip(designs, index, prob.run_cells(designs, tags, desc)):
+    for d, k, cells in zip(designs, index, assessor.run_cells(designs, tags, desc)):
         failed = next((e.error for e in cells.values() if e.failed), None)
         if failed:
-            out.append(_Design(d, k, [math.nan] * len(objs.items), [math.nan] * len(prob.constraints), failed, cells))
+            out.append(_Design(d, k, [math.nan] * len(objs.items), [math.nan] * len(assessor.constraints), failed, cells))
         else:
-            out.append(_Design(d, k, objs.values(ctx, prob, cells), prob.violations(cells), None, cells))
+            out.append(_Design(d, k, objs.values(ctx, assessor, cells), assessor.violations(cells), None, cells))
     return out
 
 
-def nondominated(F: np.ndarray) -> list[int]:
-    """Indices of the non-dominated rows of F (all minimised), in row order."""
-    from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
-
-    if len(F) == 0:
-        return []
-    return sorted(int(i) for i in NonDominatedSorting().do(np.asarray(F, float), only_non_dominated_front=True))
-
-
-def knee(F: np.ndarray) -> int:
-    """Index of the knee of a front F (minimised): see the module docstring."""
-    F = np.asarray(F, float)
-    if len(F) <= 2:
-        return int(np.argmin(np.linalg.norm(F - F.min(0), axis=1))) if len(F) else -1
-    lo, hi = F.min(0), F.max(0)
-    span = np.where(hi > lo, hi - lo, 1.0)
-    N = (F - lo) / span
-    m = F.shape[1]
-    ext = N[[int(np.argmin(N[:, j])) for j in range(m)]]   # extreme point of each objective
-    if len({tuple(r) for r in np.round(ext, 12)}) == m:
-        # hyperplane n . x = 1 through the m extremes (for two: the line through the ends)
-        try:
-            nrm = np.linalg.solve(ext, np.ones(m))
-            d = (1.0 - N @ nrm) / np.linalg.norm(nrm)          # > 0 on the ideal point's side
-            return int(np.argmax(d))
-        except np.linalg.LinAlgError:
-            pass
-    return int(np.argmin(np.linalg.norm(N, axis=1)))
-
-
-def _algorithm(nobj: int, nbits: int, ng: int, opts: NSGAOptions):
-    from pymoo.core.problem import Problem as PymooProblem
-    from pymoo.operators.crossover.pntx import TwoPointCrossover
-    from pymoo.operators.crossover.ux import UniformCrossover
-    from pymoo.operators.mutation.bitflip import BitflipMutation
-    from pymoo.operators.sampling.rnd import BinaryRandomSampling
-    from pymoo.termination import get_termination
-
-    pp = PymooProblem(n_var=nbits, n_obj=nobj, n_ieq_constr=ng, xl=0, xu=1, vtype=bool)
-    kw = dict(sampling=BinaryRandomSampling(),
-              crossover=TwoPointCrossover() if opts.crossover == "two_point" else UniformCrossover(),
-              mutation=BitflipMutation(prob_var=opts.mutation_rate), eliminate_duplicates=True)
-    if nobj > 3:
-        from pymoo.algorithms.moo.nsga3 import NSGA3
-        from pymoo.util.ref_dirs import get_reference_directions
-
-        parts = opts.partitions or max(1, 12 // (nobj - 1))
-        alg, name = NSGA3(get_reference_directions("das-dennis", nobj, n_partitions=parts),
-                          pop_size=opts.population, **kw), "NSGA-III"
-    else:
-        from pymoo.algorithms.moo.nsga2 import NSGA2
-
-        alg, name = NSGA2(pop_size=opts.population, **kw), "NSGA-II"
-    alg.setup(pp, termination=get_termination("n_gen", opts.generations), seed=opts.seed, verbose=False)
-    return alg, pp, name
-
-
-def _node(ctx, objs, prob, d: _Design) -> dict:
-    first = prob.scenarios[0][0]
+def _node(ctx, objs, assessor, d: _Design) -> dict:
+    first = assessor.scenarios[0][0]
     return {"parameters": d.values, "objectives": d.f, "grid_index": d.index,
             "outputs": {speed_label(v): e.outputs[ctx.pantograph] for (s, v), e in d.cells.items() if s == first}}
-
-
-def _nsga(ctx, prob, objs, grid, signs):
-    """(archive {grid index: _Design} of every design evaluated, history, evaluations, algorithm name)."""
-    from pymoo.core.evaluator import Evaluator
-    from pymoo.problems.static import StaticProblem
-
-    opts = ctx.options
-    ng, nobj = len(prob.constraints), len(objs.items)
-    alg, pp, algo_name = _algorithm(nobj, grid.nbits, ng, opts.ga)
-    archive: dict[tuple, _Design] = {}
-    history, evaluations, gen = [], 0, 0
-    while alg.has_next():
-        pop = alg.ask()
-        idx = [grid.decode(x.astype(int)) for x in pop.get("X")]
-        designs = [design(ctx, grid, k) for k in idx]
-        tags = [{"phase": "ga", "generation": gen, "individual": i} for i in range(len(idx))]
-        res = _assess(ctx, prob, objs, designs, idx, tags, f"NSGA {gen + 1}/{opts.ga.generations}")
-        F = np.array([[FAILED] * nobj if d.failed else list(signs * np.array(d.f)) for d in res])
-        kw = {"F": F}
-        if ng:
-            kw["G"] = np.array([[FAILED] * ng if d.failed else d.g for d in res])
-        Evaluator().eval(StaticProblem(pp, **kw), pop)
-        alg.tell(infills=pop)
-        evaluations += len(res)
-        for d in res:
-            archive.setdefault(tuple(d.index), d)
-        feas = [d for d in archive.values() if d.cv == 0]
-        history.append({"generation": gen, "evaluations": evaluations, "feasible": sum(d.cv == 0 for d in res),
-                        "front_size": len(nondominated(np.array([signs * np.array(d.f) for d in feas]))) if feas else 0})
-        gen += 1
-    return archive, history, evaluations, algo_name
 
 
 def run(ctx: Context):
     ctx.require_bounds()
     opts = ctx.options
     objs = Objectives(ctx)
-    prob = Problem(ctx, list(ctx.speeds), opts)
+    assessor = Assessor(ctx, list(ctx.speeds), opts)
     grid = Grid([(p.bounds[0], p.bounds[1], p.segments) for p in ctx.params])
     signs = np.array([o["sign"] for o in objs.items])
     nobj = len(objs.items)
-    nominal = _assess(ctx, prob, objs, [{}], [None], [{"phase": "nominal"}], "nominal")[0]
+    nominal = _assess(ctx, assessor, objs, [{}], [None], [{"phase": "nominal"}], "nominal")[0]
     info = None
     if opts.surrogate is not None:   # the simulated designs of a GP search, in NSGA-II's place
         from .pareto_surrogate import search
 
-        archive, history, evaluations, info = search(ctx, prob, objs, grid, opts.surrogate, signs)
+        archive, history, evaluations, info = search(ctx, assessor, objs, grid, opts.surrogate, signs)
         algo_name = "ParEGO (GP)"
     else:
-        archive, history, evaluations, algo_name = _nsga(ctx, prob, objs, grid, signs)
+        archive, history, evaluations, algo_name = nsga(
+            ctx, lambda *a: _assess(ctx, assessor, objs, *a), grid, signs, len(assessor.constraints), opts.ga)
     feas = [d for d in archive.values() if d.cv == 0]
     FF = np.array([signs * np.array(d.f) for d in feas]) if feas else np.zeros((0, nobj))
     front = [feas[i] for i in nondominated(FF)]
@@ -263,9 +172,9 @@ def run(ctx: Context):
     Ff = np.array([signs * np.array(d.f) for d in front]) if front else np.zeros((0, nobj))
     result = {"objectives": [{k: o[k] for k in ("label", "output", "pantograph", "goal", "speed")} for o in objs.items],
               "aggregate": opts.aggregate, "scenarios": scenario_list(ctx), "algorithm": algo_name,
-              "constraints": [n for n, _ in prob.constraints],
-              "constraint_units": {n: constraint_unit(n) for n, _ in prob.constraints},
-              "front": [_node(ctx, objs, prob, d) for d in front], "knee": None, "optima": [],
+              "constraints": [n for n, _ in assessor.constraints],
+              "constraint_units": {n: constraint_unit(n) for n, _ in assessor.constraints},
+              "front": [_node(ctx, objs, assessor, d) for d in front], "knee": None, "optima": [],
               "evaluations": evaluations, "history": history, **({"surrogate": info} if info else {})}
     if front:
         i = knee(Ff)
@@ -274,7 +183,7 @@ def run(ctx: Context):
             b = min(range(len(front)), key=lambda r: (Ff[r, j], float(Ff[r].sum())))
             result["optima"].append({"objective": o["label"], "index": b, "parameters": front[b].values,
                                      "objectives": front[b].f})
-    cons = prob.constraints
+    cons = assessor.constraints
 
     def info(d: _Design) -> dict:
         return {"objectives": d.f, "feasible": d.cv == 0, "violations": {n: g for (n, _), g in zip(cons, d.g)},
@@ -286,7 +195,7 @@ def run(ctx: Context):
             for path in c.parameters:
                 if path not in [p.path for p in ctx.params]:
                     raise ConfigError(f"{ctx.source}: options.compare.{c.name}: '{path}' is not a parameter of the study")
-        res = _assess(ctx, prob, objs, [dict(c.parameters) for c in opts.compare], [None] * len(opts.compare),
+        res = _assess(ctx, assessor, objs, [dict(c.parameters) for c in opts.compare], [None] * len(opts.compare),
                       [{"phase": "compare", "individual": i} for i in range(len(opts.compare))], "compare")
         result["compare"] = [{"name": c.name, "parameters": c.parameters, **info(d)} for c, d in zip(opts.compare, res)]
     else:

@@ -46,12 +46,12 @@ def _score(mu, sd, lam, best, pof, z) -> np.ndarray:
     return np.maximum(best - t, 0.0).mean(0) * pof
 
 
-def search(ctx, prob, objs, grid, s: SurrogateSearch, signs, label: str = "pareto"):
+def search(ctx, assessor, objs, grid, s: SurrogateSearch, signs, label: str = "pareto"):
     """(archive {grid index: _Design} of the simulated designs, history, evaluations, surrogate info)."""
     from scipy.stats import norm
 
-    from .optimise import design
-    from .pareto import _assess, nondominated
+    from .pareto import _assess
+    from .search import design, nondominated
 
     k, m = len(grid.axes), len(signs)
     top = np.array([a[2] for a in grid.axes])
@@ -66,7 +66,7 @@ def search(ctx, prob, objs, grid, s: SurrogateSearch, signs, label: str = "paret
         return [feas[i] for i in nondominated(F)]
 
     def simulate(idxs, it):
-        res = _assess(ctx, prob, objs, [design(ctx, grid, list(c)) for c in idxs], [list(c) for c in idxs],
+        res = _assess(ctx, assessor, objs, [design(ctx, grid, list(c)) for c in idxs], [list(c) for c in idxs],
                       [{"phase": "surrogate", "generation": it, "individual": i} for i in range(len(idxs))],
                       f"{label} surrogate {len(done) + len(idxs)}/{s.runs}")
         done.update(zip(idxs, res))

@@ -61,7 +61,7 @@ from .. import outputs
 from .buildable import BEYOND, beyond_bound, constraint_unit, curve, margins_text, probe_text
 from .context import Context
 from .optimise import Options as OptimiseOptions
-from .optimise import (Problem, at_bound, by_scenario, check, design_text, fmt_value,  # noqa: F401 (check: kind hook)
+from .optimise import (Assessor, at_bound, by_scenario, check, design_text, fmt_value,  # noqa: F401 (check: kind hook)
                        first_run_values, optimise_target, scenario_list)
 from .scenarios import aggregate
 from .steps import speed_label
@@ -101,18 +101,18 @@ def run(ctx: Context):
     opt_scen = None if opts.optima == "scenarios" else [(None, 1.0)]
     optima = {v: optimise_target(ctx, [v], opts, speed_label(v), opt_scen) for v in ctx.speeds}
     best = {v: {p.path: optima[v]["optimum"]["values"][p.path] for p in ctx.params} for v in ctx.speeds}
-    probs = {v: Problem(ctx, [v], opts) for v in ctx.speeds}
+    assessors = {v: Assessor(ctx, [v], opts) for v in ctx.speeds}
     scen = ctx.scenarios
     cells = [(s, v) for s, _ in scen for v in ctx.speeds if ctx.runs_at(s, v)]
     weights = [w for s, w in scen for v in ctx.speeds if ctx.runs_at(s, v)]
     at = {v: [(s, w) for s, w in scen if ctx.runs_at(s, v)] for v in ctx.speeds}   # scenarios run at v
     if robust:   # each speed's optimum in every scenario: the reference of the costs
-        every = Problem(ctx, list(ctx.speeds), opts)
+        every = Assessor(ctx, list(ctx.speeds), opts)
         opt_runs = every.assess([best[v] for v in ctx.speeds], [{"phase": "optimum"}] * len(ctx.speeds),
                                 "optima in every scenario")
         ref = {(s, v): opt_runs[i].per[(s, v)] for i, v in enumerate(ctx.speeds) for s, _ in at[v]}
-        f_opt = {v: aggregate([ref[(s, v)] for s, _ in at[v]], [w for _, w in at[v]], probs[v].opts.method,
-                              opts.k, probs[v].sign) for v in ctx.speeds}
+        f_opt = {v: aggregate([ref[(s, v)] for s, _ in at[v]], [w for _, w in at[v]], assessors[v].opts.method,
+                              opts.k, assessors[v].sign) for v in ctx.speeds}
     else:
         ref = {(None, v): optima[v]["optimum"]["objective"] for v in ctx.speeds}
         f_opt = {v: ref[(None, v)] for v in ctx.speeds}
@@ -131,7 +131,7 @@ def run(ctx: Context):
         for v in ctx.speeds:
             designs = [{**best[v], p.path: c} for c in cands[p.path]]
             tags = [{"phase": "sensitivity", "parameter": p.path, "individual": i} for i in range(len(designs))]
-            res = probs[v].assess(designs, tags, f"{speed_label(v)} sensitivity {p.path}")
+            res = assessors[v].assess(designs, tags, f"{speed_label(v)} sensitivity {p.path}")
             for s, _ in at[v]:
                 raw[(s, v)] = [a.sign * _pct(a.per[(s, v)], ref[(s, v)]) for a in res]
                 cost[(s, v)] = [x if a.cv == 0 else math.inf for x, a in zip(raw[(s, v)], res)]
@@ -160,12 +160,12 @@ def run(ctx: Context):
 
     speeds, lines, recs = {}, [], {}
     for v in ctx.speeds:
-        nom, rec = recs[v] = probs[v].assess([{}, dict(chosen)], [{"phase": "nominal"}, {"phase": "recommended"}],
+        nom, rec = recs[v] = assessors[v].assess([{}, dict(chosen)], [{"phase": "nominal"}, {"phase": "recommended"}],
                                    f"{speed_label(v)} recommended")
         speeds[speed_label(v)] = {
             "nominal": nom.f, "optimum": f_opt[v], "recommended": rec.f, "cost": rec.f - f_opt[v],
             "cost_pct": _pct(rec.f, f_opt[v]), "change_vs_nominal_pct": _pct(rec.f, nom.f),
-            "feasible": rec.cv == 0, "violations": {n: g for (n, _), g in zip(probs[v].constraints, rec.g)}}
+            "feasible": rec.cv == 0, "violations": {n: g for (n, _), g in zip(assessors[v].constraints, rec.g)}}
         s = speeds[speed_label(v)]
         if rec.failed:
             s["failed"] = rec.failed
@@ -176,11 +176,11 @@ def run(ctx: Context):
         edge = optima[v]["optimum"].get("at_bound") or {}
         edge = ("; this speed's optimum is at a bound: "
                 + ", ".join(f"{k.split('.', 1)[-1]} ({b})" for k, b in edge.items())) if edge else ""
-        agg = f" ({probs[v].opts.method} over {len(at[v])} scenarios)" if robust else ""
+        agg = f" ({assessors[v].opts.method} over {len(at[v])} scenarios)" if robust else ""
         lines.append(f"{speed_label(v)} km/h{agg}: {outputs.short(o)} nominal {fmt_value(nom.f, o)}, "
                      f"optimum {fmt_value(f_opt[v], o)}, recommended {fmt_value(rec.f, o)}{costs}{edge}")
     rec_bound = at_bound(ctx, chosen)
-    beyond = {v: beyond_bound(probs[v], recs[v][1], rec_bound, f"{speed_label(v)} recommended") for v in ctx.speeds}
+    beyond = {v: beyond_bound(assessors[v], recs[v][1], rec_bound, f"{speed_label(v)} recommended") for v in ctx.speeds}
     rec_beyond = {path: {**{k: x for k, x in beyond[ctx.speeds[0]][path].items() if k in ("side", "bound", "value", "reason")},
                          "speeds": {speed_label(v): {k: x for k, x in beyond[v][path].items()
                                                      if k not in ("side", "bound", "value", "reason")}
@@ -191,7 +191,7 @@ def run(ctx: Context):
                  + ["recommended: " + design_text(chosen, rec_bound)]
                  + ([f"constraints at the recommended setting, worst over speeds (g <= 0 holds): {margins_text(cons)}"]
                     if cons else []))
-    names = [n for n, _ in probs[ctx.speeds[0]].constraints]
+    names = [n for n, _ in assessors[ctx.speeds[0]].constraints]
     result = {"optima": {speed_label(v): optima[v] for v in ctx.speeds}, "sensitivity": sens,
               "recommended": chosen, "recommended_at_bound": rec_bound, "recommended_beyond_bound": rec_beyond,
               "speeds": speeds, "constraint_units": {n: constraint_unit(n) for n in names}}
@@ -231,7 +231,7 @@ def recommended_bound_lines(ctx: Context, chosen: dict, bound: dict, beyond: dic
 def _table(ctx: Context, opts, best: dict, chosen: dict) -> dict:
     """How the nominal design, each speed's optimum and the recommended setting do in each
     scenario at each speed (runs mostly from the store: the study asked for them before)."""
-    every = Problem(ctx, list(ctx.speeds), opts)
+    every = Assessor(ctx, list(ctx.speeds), opts)
     names = ["nominal", "recommended"] + [f"optimum {speed_label(v)}" for v in ctx.speeds]
     designs = [{}, dict(chosen)] + [best[v] for v in ctx.speeds]
     res = every.assess(designs, [{"phase": "scenario_table", "individual": i} for i in range(len(designs))],
