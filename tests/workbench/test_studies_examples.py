@@ -16,14 +16,15 @@ import workbench
 from workbench import cli
 from workbench.studies.functions import ishigami_indices
 from workbench.studies.pipeline import prepare, run_study
-from workbench.study_kinds import get, names
+from workbench.study_kinds import get, kinds
 
 EXAMPLES = sorted((Path(__file__).parents[2] / "studies" / "examples").glob("*.yaml"))
 SIMULATION = [p for p in EXAMPLES if "function" not in yaml.safe_load(p.read_text())["model"]]
 
 
 def test_an_example_for_every_kind():
-    assert {yaml.safe_load(p.read_text())["kind"] for p in EXAMPLES} == set(names())
+    package = {k.name for k in kinds() if str(getattr(k.module, "__name__", k.module)).startswith("workbench.")}
+    assert {yaml.safe_load(p.read_text())["kind"] for p in EXAMPLES} == package   # not tests/extending's
 
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=[p.stem for p in EXAMPLES])
