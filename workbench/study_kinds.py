@@ -166,8 +166,13 @@ def find(name: str) -> StudyKind | None:
 
 
 def unknown(name: str) -> str:
-    """The message for a kind that is not registered (the spec's validation error)."""
-    return f"unknown kind '{name}'; allowed: {', '.join(names())}"
+    """The message for a kind that is not registered (the spec's validation error), with the
+    closest registered name where one is close ('optimize': did you mean 'optimise'?)."""
+    from difflib import get_close_matches
+
+    close = get_close_matches(str(name), names(), n=1, cutoff=0.75)
+    hint = f" (did you mean '{close[0]}'?)" if close else ""
+    return f"unknown kind '{name}'{hint}; allowed: {', '.join(names())}"
 
 
 def get(name: str) -> StudyKind:
