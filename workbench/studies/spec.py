@@ -164,8 +164,7 @@ class Study(_Strict):
     name: Optional[str] = Field(None, description="results folder name; default: the file name (a study given in "
                                 "Python: <kind>_<hash of its content>)")
     description: str = ""
-    kind: str = Field(description="a registered study kind (workbench/study_kinds.py; the package's are in "
-                                  "docs/STUDIES.md)")
+    kind: str = Field(description="registered study kind, docs/STUDIES.md")
     model: ModelSpec
     speeds_kmh: list[float] = Field(default_factory=list, description="running speeds [km/h]")
     pantographs: Pantographs = Pantographs()
