@@ -11,7 +11,7 @@ from plotly.subplots import make_subplots
 from .data import oat_effects, output_columns, step_label
 from .html import Note, Plot, Raw, Section, Table, esc
 from .load import Results, speed_label
-from .style import TOP_LEGEND, FORCE_OUTPUTS, NOMINAL_COLOUR, OUTPUTS, SpeedColours, fmt, output_label, parameter_label
+from .style import TOP_LEGEND, FORCE_OUTPUTS, NOMINAL_COLOUR, OUTPUTS, SpeedColours, fmt, output_label
 
 NEG = ["#2166ac", "#4393c3", "#92c5de", "#053061"]
 POS = ["#b2182b", "#d6604d", "#f4a582", "#67001f"]
@@ -24,12 +24,6 @@ def step_colours(steps: list[float]) -> dict[float, str]:
     out.update({s: NEG[i % len(NEG)] for i, s in enumerate(neg)})
     out.update({s: POS[i % len(POS)] for i, s in enumerate(pos)})
     return out
-
-
-def colour_titles(fig: go.Figure, colours: dict[str, str]) -> None:
-    for a in fig.layout.annotations:
-        if a.text in colours:
-            a.font = dict(color=colours[a.text], size=14)
 
 
 def order_parameters(eff: pd.DataFrame, nom: pd.DataFrame, output: str) -> list[str]:
