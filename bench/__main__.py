@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 
 from workbench.config import build_case
-from workbench import dispatch as sim
+from workbench.engine import solvers
 
 OUT = Path(__file__).parent
 
@@ -33,7 +33,7 @@ def fe_rows(repeat: int = 3) -> list[dict]:
             fe.prepare.cache_clear()
             statics.built.cache_clear()
             t = time.perf_counter()
-            res = sim.run_case(case)
+            res = solvers.run_case(case)
             walls.append(time.perf_counter() - t)
         wall = statistics.median(walls)
         rows.append({"name": f"fe en50318-2002 {speed} km/h (dt {case.solver.time_step:g} s, "
@@ -56,13 +56,13 @@ def fe_phase_rows(repeat: int = 5) -> list[dict]:
 
     from solvers.fe import banded, statics
     from solvers import fe
-    from workbench import dispatch
+    from workbench.engine import solvers
     from workbench.config import convert
 
     fe.warm_up()
     case = build_case("en50318-2002", "en50318-2002", 300)
     cat = convert.catenary_params(case.catenary)
-    pantos, contact, run = dispatch.solver_inputs(case)
+    pantos, contact, run = solvers.solver_inputs(case)
     cold, warm = [], []
     for _ in range(repeat):          # interleaved: a busy spell of the shared box hits both
         fe.prepare.cache_clear()
@@ -106,7 +106,7 @@ def band_rows(repeat: int = 3) -> list[dict]:
     0.5 m, padded to ``banded.PADDED``), both at 300 km/h with the catenary's set-up cached
     (the time loop and the result), CPU time, medians of interleaved repeats."""
     from solvers import fe
-    from workbench import dispatch
+    from workbench.engine import solvers
     from workbench.config import convert
 
     fe.warm_up()
@@ -115,7 +115,7 @@ def band_rows(repeat: int = 3) -> list[dict]:
     inputs = {}
     for k, (c, p, over) in models.items():
         case = build_case(c, p, 300, overrides=over)
-        inputs[k] = (convert.catenary_params(case.catenary), *dispatch.solver_inputs(case))
+        inputs[k] = (convert.catenary_params(case.catenary), *solvers.solver_inputs(case))
         fe.simulate(*inputs[k])
     per = {k: [] for k in models}
     for _ in range(repeat):

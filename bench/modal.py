@@ -134,7 +134,7 @@ def simulate_rows(repeat: int = 5) -> list[dict]:
     import os
 
     from solvers.fe import statics
-    from workbench import dispatch
+    from workbench.engine import solvers
     from workbench.config import build_case
 
     with tempfile.TemporaryDirectory() as d:
@@ -143,7 +143,7 @@ def simulate_rows(repeat: int = 5) -> list[dict]:
         try:
             cm = build_case("en50318-2002", "en50318-2002", 300, overrides={"solver.kind": "modal"})
             cf = build_case("en50318-2002", "en50318-2002", 300)
-            dispatch.run_case(cm)                # the analysis, stored
+            solvers.run_case(cm)                # the analysis, stored
             walls = {"modal": [], "fe": []}
             for _ in range(repeat):
                 for kind, c in (("modal", cm), ("fe", cf)):
@@ -151,7 +151,7 @@ def simulate_rows(repeat: int = 5) -> list[dict]:
                     fe.prepare.cache_clear()
                     statics.built.cache_clear()
                     t = time.process_time()
-                    dispatch.run_case(c)
+                    solvers.run_case(c)
                     walls[kind].append(time.process_time() - t)
         finally:
             if old is None:

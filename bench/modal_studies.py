@@ -138,7 +138,7 @@ def seed004(repeat=3):
     spans 6-11, 1 m elements, run stopped after the section; DSA380 at 300 km/h), in one
     process after the set-up (factorisation, modes) is cached: medians of interleaved repeats;
     then the one-time modal analysis of that line, computed afresh."""
-    from workbench import dispatch as sim
+    from workbench.engine import solvers
 
     over = {"catenary.spans.count": 14, "analysis.spans": [5, 11], "solver.element_length": 1.0,
             "solver.stop_after_window": True}
@@ -146,12 +146,12 @@ def seed004(repeat=3):
              for k in ("fe", "modal")}
     walls = {k: [] for k in cases}
     for c in cases.values():
-        sim.warm_up(c)
-        sim.run_case(c)                  # set-up cached
+        solvers.warm_up(c)
+        solvers.run_case(c)                  # set-up cached
     for _ in range(repeat):
         for k, c in cases.items():
             t = time.perf_counter()
-            r = sim.run_case(c)
+            r = solvers.run_case(c)
             walls[k].append(time.perf_counter() - t)
             walls[k + " std"] = r["pantographs"][0]["std"]
     fe_w, mo_w = np.median(walls["fe"]), np.median(walls["modal"])
@@ -186,8 +186,8 @@ def rigid_study(speeds=(20, 40, 60, 80, 100, 120)):
         c = build_case("metro-rigid", "metro-3mass", float(v),
                        overrides={"solver.kind": "modal", "analysis.spans": [2, 23]})
         t = time.perf_counter()
-        from workbench import dispatch as sim
-        st = sim.run_case(c)["pantographs"][0]
+        from workbench.engine import solvers
+        st = solvers.run_case(c)["pantographs"][0]
         print(_fmt(f"{v}", st, time.perf_counter() - t,
                    f" {st['hertz_half_width_max_mm']:.3f} | {st['hertz_p0_max_mpa']:.1f} |"))
 

@@ -1,5 +1,5 @@
 """``python -m bench.solver_plan``: the cost constants behind ``solver: {kind: auto}``
-(``workbench/studies/solver_plan.py``), measured, and the break-even they predict against the
+(``workbench/engine/plan.py``), measured, and the break-even they predict against the
 one measured, on three models of different size and band.
 
 Per model: one cold FE run (assembly, statics, factorisation) and a warm one, one cold modal
@@ -26,8 +26,8 @@ def measure(cat: str, pan: str, speed: float, h: float, count: int, spans) -> di
     import workbench as wb
     from solvers import fe, modal
     from solvers.fe import statics
-    from workbench import dispatch
-    from workbench.studies.solver_plan import estimate
+    from workbench.engine import solvers
+    from workbench.engine.plan import estimate
 
     over = {"solver.element_length": h, "solver.stop_after_window": True}
     if spans:
@@ -37,17 +37,17 @@ def measure(cat: str, pan: str, speed: float, h: float, count: int, spans) -> di
     fe.prepare.cache_clear()
     statics.built.cache_clear()
     t = time.perf_counter()
-    r = dispatch.run_case(cf)
+    r = solvers.run_case(cf)
     fe_cold = time.perf_counter() - t
     t = time.perf_counter()
-    dispatch.run_case(cf)
+    solvers.run_case(cf)
     fe_warm = time.perf_counter() - t
     modal.prepare.cache_clear()
     t = time.perf_counter()
-    rm = dispatch.run_case(cm)
+    rm = solvers.run_case(cm)
     modal_cold = time.perf_counter() - t
     t = time.perf_counter()
-    dispatch.run_cases([cm] * 4, workers=1)
+    solvers.run_jobs([cm] * 4, workers=1)
     batched = (time.perf_counter() - t) / 4
     info, minfo = r["info"], rm["info"]
     steps, dofs, band, modes = info["steps"], info["dofs"], info["band"], minfo["modes"]

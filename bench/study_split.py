@@ -11,7 +11,7 @@ kernel cache warm. Timed by wrapping, outermost call only:
   inside the runs or before them (the first run's modes, computed and announced up front);
 - kernel: the runner's calls (``SimulationRunner.run``, ``iter_batch``, ``run_batch``) less
   the preparation inside them: the time loop and the result's statistics;
-- store: every ``workbench.store.Store`` method (look-ups, records, histories, claims, marks);
+- store: every ``workbench.engine.store.FileStore`` method (look-ups, records, histories, claims, marks);
 - scheduling and the rest: the study's wall time less the three.
 """
 from __future__ import annotations
@@ -82,7 +82,7 @@ class Timers:
 @contextmanager
 def timed():
     from solvers import fe, modal, rigid
-    from workbench.store import Store
+    from workbench.engine.store import FileStore
     from workbench.studies.model import SimulationRunner
 
     t = Timers()
@@ -102,15 +102,15 @@ def timed():
 
 def split(study: str | Path) -> dict:
     """The split of one cold (empty store and mode cache) in-process run of ``study``."""
-    from workbench import dispatch
+    from workbench.engine import solvers
     from workbench.studies.pipeline import prepare, run_study
 
     with tempfile.TemporaryDirectory() as tmp:
         old = os.environ.get("WORKBENCH_MODE_CACHE")
         os.environ["WORKBENCH_MODE_CACHE"] = str(Path(tmp) / "modes")
         try:
-            for warm_up in {r.warm_up for r in dispatch.ROUTES.values()}:
-                warm_up()                  # kernels loaded before the clock starts
+            for root in {s.kernels() for s in solvers.SOLVERS.values()}:
+                root()                     # kernels loaded before the clock starts
             with timed() as t:
                 t0 = time.perf_counter()
                 ctx = prepare(study, jobs=1, store=Path(tmp) / "store", progress=False)

@@ -33,7 +33,7 @@ def bands() -> None:
     import numpy as np
     from scipy.signal import welch
 
-    from workbench import dispatch as sim
+    from workbench.engine import solvers
     from workbench.config import build_case
 
     print("| speed | steady arm | std | rms 0-5 Hz | 5-10 Hz | 10-20 Hz |\n|---|---|---|---|---|---|")
@@ -41,7 +41,7 @@ def bands() -> None:
         for hold in (True, False):
             case = build_case("en50318-2002", "en50318-2002", float(v),
                               overrides={"catenary.steady_arm.holds_design_height": hold})
-            res = sim.solve(case)
+            res = solvers.solve(case)
             a, b = res.window
             sel = (res.x[0] >= a) & (res.x[0] <= b)
             y = res.force_filtered[0, sel] - res.force_filtered[0, sel].mean()

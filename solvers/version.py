@@ -1,4 +1,4 @@
-"""The version of the numerics: part of every stored run's key (``workbench.store.run_key``).
+"""The version of the numerics: part of every stored run's key (``workbench.engine.store.run_key``).
 
 Bump ``NUMERICS_VERSION`` when a change moves any computed output beyond round-off: a new or
 corrected equation, a changed default, discretisation, filter, statistic or contact law.  Do

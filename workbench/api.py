@@ -20,9 +20,10 @@ import numpy as np
 import pandas as pd
 from pydantic import BaseModel
 
-from . import dispatch as _sim
 from .config import ConfigError, build_case, load_component, preset_names
 from .config.schema import Case, Catenary, Pantograph
+from .engine import solvers
+from .engine.job import Job
 from .realisations import CONFIDENCE
 from .results import StudyResult, load_results, result_for  # noqa: F401 (the API's names)
 
@@ -132,10 +133,11 @@ def simulate(catenary: ComponentRef = "en50318-2002", pantograph: ComponentRef =
              speed_kmh: float = 300.0, *, pantographs: int = 1, spacing: float | None = None,
              solver: str | None = None, overrides: Mapping[str, Any] | None = None) -> SimulationResult:
     """One run, as ``python -m workbench simulate`` (``overrides``: dotted path -> value, as
-    ``--set``; ``solver``: 'fe' (default; a rigid catenary always runs on modes) or 'modal')."""
+    ``--set``; ``solver``: a registered ``solver.kind``, ``workbench.engine.solvers.kinds()``: 'fe'
+    (default; a rigid catenary always runs on modes), 'modal', or one a plugin registered)."""
     case = simulation_case(catenary, pantograph, speed_kmh, pantographs=pantographs, spacing=spacing,
                            solver=solver, overrides=overrides)
-    return run_simulation(case)
+    return simulate_case(case)
 
 
 def simulation_case(catenary: ComponentRef, pantograph: ComponentRef, speed_kmh: float, *, pantographs: int = 1,
@@ -153,22 +155,30 @@ def simulation_case(catenary: ComponentRef, pantograph: ComponentRef, speed_kmh:
 
 
 def run_simulation(case: Case | Mapping, history: bool = True) -> SimulationResult:
-    """Run a case (a ``Case`` a user built or changed, revalidated here, or its mapping);
+    """Run a case (a ``Case`` a user built or changed, or its mapping: validated here, once);
     ``history=False`` skips the time series (the command line's table and JSON need none).
     ``operation.realisations: N`` runs N realisations of the random inputs
     (workbench/realisations.py): the statistics are their means, ``intervals`` the 95 % intervals."""
     from .config.load import validate as _validate
 
+    # a Case changed in Python was checked field by field on assignment; its cross-field rules
+    # (the analysis window on the line, ...) are checked here, with the mapping's, once
     case = _validate(Case, case.model_dump() if isinstance(case, Case) else case, "run_simulation")
-    cases = [Case.model_validate(c) for c in _realisation_cases(case)]
-    _sim.warm_up(cases[0])
-    res = _sim.run_case(cases[0], histories=history)
+    return simulate_case(case, history)
+
+
+def simulate_case(case: Case, history: bool = True) -> SimulationResult:
+    """``run_simulation`` of a case validated as a whole (``simulation_case``'s, the command
+    line's): run as it is, not validated again."""
+    jobs = _realisation_jobs(case)
+    solvers.warm_up(jobs[0].case)
+    res = solvers.run_case(jobs[0], histories=history)
     stats = pd.DataFrame(res["pantographs"])
     stats.index.name = "pantograph"
     out = SimulationResult(case, stats, pd.DataFrame(), list(res.get("warnings", [])), dict(res.get("info", {})),
                            float(res["wall_s"]), float(res["simulated_s"]))
-    if len(cases) > 1:
-        _add_realisations(out, res, _sim.run_cases(cases[1:]))
+    if len(jobs) > 1:
+        _add_realisations(out, res, solvers.run_jobs(jobs[1:]))
     if history:
         h = res["histories"]
         P = np.asarray(h["force"]).shape[0]
@@ -181,15 +191,21 @@ def run_simulation(case: Case | Mapping, history: bool = True) -> SimulationResu
     return out
 
 
-def _realisation_cases(case: Case) -> list[dict]:
+def _realisation_jobs(case: Case) -> list[Job]:
+    """The jobs of a case's realisations: the case itself for one, else each realisation's case
+    (its own seeds) validated once."""
     from .realisations import expand
 
-    cases = expand(case.model_dump(mode="json"))
+    data = case.model_dump(mode="json")
+    cases = expand(data)
     if case.operation.realisations > 1 and len(cases) == 1:
         raise ConfigError(f"operation.realisations: {case.operation.realisations}, but the case has no random "
                           "input (a catenary.irregularity or pantograph.base_motion component of kind random): "
                           "every realisation would be the same run; leave it at 1")
-    return cases
+    version = f"simulate:{solvers.SOLVER_VERSION}"
+    if len(cases) == 1:
+        return [Job.of(case, version, cases[0])]
+    return [Job.of(Case.model_validate(c), version, c) for c in cases]
 
 
 def _add_realisations(out: SimulationResult, first: dict, rest: list[dict]) -> None:
@@ -274,8 +290,8 @@ def validate(case: str = "en50318-2002", *, solver: str = "fe", modes: int | Non
         ov["solver.cutoff_hz"] = cutoff_hz
     out = {"case": case, "solver": solver, "overrides": dict(ov), "speeds": {}, "passed": True}
     for speed, ranges in ref["ranges"].items():
-        res = run_simulation(simulation_case(ref["catenary"], ref["pantograph"], speed, overrides=ov,
-                                             source="validate"), history=False)
+        res = simulate_case(simulation_case(ref["catenary"], ref["pantograph"], speed, overrides=ov,
+                                            source="validate"), history=False)
         rows = compare(res.as_json()["pantographs"][0], ranges)
         ok = all(r["ok"] for r in rows.values())
         out["speeds"][str(speed)] = {"quantities": rows, "passed": ok, "wall_s": res.wall_s}
@@ -329,9 +345,9 @@ def params(catenary: ComponentRef | None = None, pantograph: ComponentRef | None
 def store_info(store: str | Path | None = None) -> dict:
     """``python -m workbench store info``: runs, failed, histories, bytes, versions and claims of the
     run store (default results/store or $WORKBENCH_STORE)."""
-    from .store import Store
+    from .engine.store import FileStore
 
-    return Store(store).info()
+    return FileStore(store).info()
 
 
 # --------------------------------------------------------------------------- catenary statics

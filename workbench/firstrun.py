@@ -180,24 +180,25 @@ def warm_up_study(ctx) -> float:
     read). So the bar's ETA extrapolates runs, not one-off work.
     Nothing for a test-function study, nor on a Dask cluster (whose workers compile on their
     own machines). Returns the compile seconds."""
-    from . import dispatch
     from .config import ConfigError
+    from .engine import solvers
 
     if ctx.scheduler:
         return 0.0
-    routes, modal_cases = {}, []
+    roots, modal_cases = {}, []
     for model in [ctx.model, *ctx.scenario_models.values()]:
         if not model.is_simulation:
             continue
         try:
             case = model.build({}, ctx.speeds[0])
-            r = dispatch.route(case)
+            s = solvers.for_case(case)
         except ConfigError:        # the runs say why (e.g. a speed above the wave speed)
             continue
-        routes[id(r)] = r
-        if r.prepared is not None and dispatch.mode_cache_dir():
-            modal_cases.append(case)
-    roots = [r.warm_up for r in routes.values()]
+        root = s.kernels()
+        roots[id(root)] = root
+        if s.batch_key(case) is not None and solvers.mode_cache_dir():
+            modal_cases.append((s, case))
+    roots = list(roots.values())
     took = compile_kernels(roots, lambda: _load_kernels(roots), load=False) if roots else 0.0
     if roots and ctx.jobs > 1:     # joblib reuses this pool for the study's runs
         from joblib import Parallel, delayed
@@ -206,10 +207,10 @@ def warm_up_study(ctx) -> float:
         Parallel(n_jobs=ctx.jobs)(delayed(_load_kernels)(roots) for _ in range(ctx.jobs))
         if took or time.perf_counter() - t0 >= STARTUP_SAID_S:
             say(f"started {ctx.jobs} worker processes (kernels loaded) in {time.perf_counter() - t0:.0f} s")
-    for case in modal_cases:
-        if dispatch.announce_modes(case):
+    for s, case in modal_cases:
+        if solvers.announce_modes(case):
             t0 = time.perf_counter()
-            dispatch.ROUTES[(case.catenary.kind, "modal")].prepared(case)[1]()
+            s.prepare(case)
             say(f"computed the modes in {time.perf_counter() - t0:.0f} s")
     return took
 

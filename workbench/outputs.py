@@ -1,35 +1,144 @@
-"""The one catalogue of study outputs: name -> short label, long label, unit.
+"""The one catalogue of run outputs, a registry: name -> short label, long label, unit,
+description, and how it is computed.
 
-Shared by the study kinds' headlines (``workbench/studies/``) and the reports
-(``workbench/report/style.py``), so a number reads the same in both: "σ 27.95 N".
+Shared by the study kinds' headlines (``workbench/studies/``), the reports
+(``workbench/report/style.py``), the result dicts of ``simulate`` and the studies' outputs
+(``workbench.studies.spec.OUTPUTS``), so a number reads the same everywhere: "σ 27.95 N".
 Outputs not listed here (an analytic test function's ``y``) have no label and no unit.
 Parameter units come from the schema's field descriptions ("... [N/m]").
+
+An output either comes with the solver's statistics (``compute`` None: the EN 50317 window
+statistics of ``solvers.step.results``, the rigid solver's Hertz figures) or is computed from a
+run by ``compute(run, i) -> float`` (``run``: a ``Run`` of the run's histories, as the store
+keeps them, and its case; ``i``: the pantograph). ``applies(case)`` says which runs have it
+(the Hertz figures: a rigid catenary's). ``register(Output(...))`` adds one from any file
+(``tests/extending/test_output.py``).
+
+Store keys.  An output is not part of a run's key (the key is the case and the code version),
+so registering one changes no key and every stored run stays a hit. A stored run that lacks a
+registered output gets it computed from its stored histories when they are there
+(``complete_stored``, in memory: the record is served as stored, never rewritten); without
+histories it is served without it, and a study that names it (objective, outputs) recomputes the
+run once, which stores the record again, with it (``workbench.engine.execute``: ``needs``).
 """
 from __future__ import annotations
 
 import math
 import re
-from typing import NamedTuple
+from dataclasses import dataclass
+from typing import Any, Callable, NamedTuple
+
+import numpy as np
 
 
 class Output(NamedTuple):
     short: str
     long: str
     unit: str   # "-" for a count, "" for unknown / none
+    description: str = ""
+    compute: Callable[["Run", int], float] | None = None   # None: the solver's statistics hold it
+    applies: Callable[[Any], bool] | None = None           # None: every simulation run
 
 
-OUTPUTS: dict[str, Output] = {
-    "mean": Output("Fm", "Mean contact force Fm", "N"),
-    "std": Output("σ", "Standard deviation σ", "N"),
-    "stat_max": Output("Fm+3σ", "Statistical maximum Fm+3σ", "N"),
-    "stat_min": Output("Fm−3σ", "Statistical minimum Fm−3σ", "N"),
-    "max": Output("max", "Actual maximum", "N"),
-    "min": Output("min", "Actual minimum", "N"),
-    "contact_loss_pct": Output("loss", "Contact loss", "%"),
-    "contact_loss_count": Output("loss events", "Contact-loss events", "-"),
-    "uplift_max_mm": Output("uplift", "Maximum uplift at supports", "mm"),
-    "rvpcp_mm": Output("RVPCP", "Range of vertical position of the contact point", "mm"),
-}
+@dataclass(frozen=True)
+class Run:
+    """What an output is computed from: the run's histories (``t`` [s], per pantograph ``x`` [m],
+    ``force``, ``force_filtered`` [N], ``uplift`` [m]; ``support_x`` [m], ``window_x`` the
+    analysis section [m]) and its case (a ``Case`` or its dict; None when not known)."""
+
+    histories: dict
+    case: Any = None
+
+    def window(self, i: int) -> np.ndarray:
+        """The samples of pantograph ``i`` inside the analysis section (a boolean mask)."""
+        a, b = np.asarray(self.histories["window_x"], float).ravel()[:2]
+        x = np.asarray(self.histories["x"])[i]
+        return (x >= a) & (x <= b)
+
+
+OUTPUTS: dict[str, Output] = {}
+
+
+def register(name: str, output: Output) -> Output:
+    """Add an output to the catalogue (its name must be new, a plain identifier)."""
+    if not re.fullmatch(r"[a-z][a-z0-9_]*", name):
+        raise ValueError(f"output name '{name}': lower-case letters, digits and underscores")
+    old = OUTPUTS.get(name)
+    if old is not None and not (old.compute is not None and output.compute is not None and
+                                (old.compute.__module__, old.compute.__qualname__)
+                                == (output.compute.__module__, output.compute.__qualname__)):
+        raise ValueError(f"output '{name}' is registered already")
+    OUTPUTS[name] = output
+    return output
+
+
+def unregister(name: str) -> None:
+    """Remove a registered output (a test's clean-up)."""
+    OUTPUTS.pop(name, None)
+
+
+def _rigid(case) -> bool:
+    cat = case["catenary"] if isinstance(case, dict) else case.catenary
+    return (cat.get("kind", "overhead") if isinstance(cat, dict) else cat.kind) == "rigid"
+
+
+for _name, _o in {
+    "mean": Output("Fm", "Mean contact force Fm", "N", "mean of the 0-20 Hz contact force (EN 50317)"),
+    "std": Output("σ", "Standard deviation σ", "N", "standard deviation of the filtered contact force"),
+    "stat_max": Output("Fm+3σ", "Statistical maximum Fm+3σ", "N", "Fm + 3 σ"),
+    "stat_min": Output("Fm−3σ", "Statistical minimum Fm−3σ", "N", "Fm - 3 σ"),
+    "max": Output("max", "Actual maximum", "N", "largest filtered contact force"),
+    "min": Output("min", "Actual minimum", "N", "smallest filtered contact force"),
+    "contact_loss_pct": Output("loss", "Contact loss", "%", "share of the section without contact (raw force)"),
+    "contact_loss_count": Output("loss events", "Contact-loss events", "-", "contact losses in the section"),
+    "uplift_max_mm": Output("uplift", "Maximum uplift at supports", "mm",
+                            "largest uplift of the supports in the section, pantograph within a span"),
+    "rvpcp_mm": Output("RVPCP", "Range of vertical position of the contact point", "mm",
+                       "range of the contact point's height (wire position + irregularity)"),
+    # the rigid solver's Hertz line contact (solvers.rigid.add_hertz), at the mean and the
+    # maximum of the filtered contact force
+    "hertz_half_width_mean_mm": Output("a(Fm)", "Hertz half-width at Fm", "mm",
+                                       "Hertz contact half-width at the mean force", applies=_rigid),
+    "hertz_half_width_max_mm": Output("a(max)", "Hertz half-width at max", "mm",
+                                      "Hertz contact half-width at the maximum force", applies=_rigid),
+    "hertz_p0_mean_mpa": Output("p0(Fm)", "Hertz peak pressure at Fm", "MPa",
+                                "Hertz peak contact pressure at the mean force", applies=_rigid),
+    "hertz_p0_max_mpa": Output("p0(max)", "Hertz peak pressure at max", "MPa",
+                               "Hertz peak contact pressure at the maximum force", applies=_rigid),
+}.items():
+    register(_name, _o)
+
+
+def names_for(case) -> tuple[str, ...]:
+    """The outputs a run of ``case`` has (its dict or ``Case``; None: those of every run)."""
+    return tuple(n for n, o in OUTPUTS.items() if o.applies is None or (case is not None and o.applies(case)))
+
+
+def computed(case) -> list[str]:
+    """The registered outputs computed from a run of ``case`` (not by the solver)."""
+    return [n for n in names_for(case) if OUTPUTS[n].compute is not None]
+
+
+def complete(stats: list[dict], histories: dict, case) -> list[dict]:
+    """The solver's statistics per pantograph with the registered outputs computed from the run."""
+    names = computed(case)
+    if not names:
+        return stats
+    run = Run(histories, case)
+    return [{**s, **{n: float(OUTPUTS[n].compute(run, i)) for n in names if n not in s}}
+            for i, s in enumerate(stats)]
+
+
+def complete_stored(result: dict, histories: dict | None, case) -> dict:
+    """A stored run's result with the registered outputs it lacks computed from its stored
+    histories (none: as stored)."""
+    names = [n for n in computed(case) if any(n not in s for s in result.get("pantographs", []))]
+    if not names or histories is None:
+        return result
+    run = Run(histories, case)
+    pans = [{**s, **{n: float(OUTPUTS[n].compute(run, i)) for n in names if n not in s}}
+            for i, s in enumerate(result["pantographs"])]
+    return {**result, "pantographs": pans}
 
 
 def short(name: str) -> str:

@@ -54,12 +54,12 @@ CASES = {
 def compute() -> dict[str, list[dict]]:
     """Per case: the numeric statistics of each pantograph (what the run store keeps)."""
     os.environ["WORKBENCH_MODE_CACHE"] = ""     # compute the modes, never load another version's
-    from workbench import dispatch as simulate
+    from workbench.engine import solvers
     from workbench.config import build_case
 
     out = {}
     for name, (cat, pan, speed, over) in CASES.items():
-        res = simulate.run_case(build_case(cat, pan, speed, overrides=over))
+        res = solvers.run_case(build_case(cat, pan, speed, overrides=over))
         out[name] = [{k: v for k, v in sorted(p.items()) if isinstance(v, (int, float))} for p in res["pantographs"]]
     return out
 

@@ -1,7 +1,7 @@
 """The modal and rigid paths through the workbench: schema, conversion, dispatch, run_cases."""
 import pytest
 
-from workbench import dispatch as sim
+from workbench.engine import solvers
 from workbench.config import ConfigError, build_case
 
 SMALL = {"name": "small", "spans": {"count": 3, "length": 30.0}, "encumbrance": 1.2,
@@ -22,19 +22,19 @@ def case(speed, **over):
 
 def test_run_cases_equals_run_case():
     cases = [case(250.0), case(300.0, **{"pantograph.head.mass": 8.0}), case(250.0, **{"solver.kind": "fe"})]
-    batched = sim.run_cases(cases)
+    batched = solvers.run_jobs(cases)
     for c, b in zip(cases, batched):
-        one = sim.run_case(c)
+        one = solvers.run_case(c)
         assert b["pantographs"] == one["pantographs"]
 
 
 def test_rigid_catenary_preset_runs_modal_only():
     c = build_case("metro-rigid", "metro-3mass", 60.0, overrides={"solver.kind": "modal",
                                                                   "catenary.spans.count": 8})
-    out = sim.run_case(c)["pantographs"][0]
+    out = solvers.run_case(c)["pantographs"][0]
     assert out["hertz_p0_max_mpa"] > 0 and out["contact_loss_pct"] == 0.0
     with pytest.raises(ConfigError, match="modal"):
-        sim.solve(build_case("metro-rigid", "metro-3mass", 60.0))
+        solvers.solve(build_case("metro-rigid", "metro-3mass", 60.0))
 
 
 def test_catenary_kind_sections_are_checked():
@@ -56,7 +56,7 @@ def test_stitch_simplification_runs_on_fe_and_modal():
     ``test_default_modal_meets_the_issue_accuracy``; measured 0.3 %)."""
     over = {"catenary.stitch_simplification": {"spacing": 13.0, "stiffness": 7e5, "damping": 2000.0},
             "analysis.spans": [1, 3]}
-    out = {kind: sim.run_case(build_case(STITCHED, "en50318-2002", 300.0,
+    out = {kind: solvers.run_case(build_case(STITCHED, "en50318-2002", 300.0,
                                          overrides={**FAST, **over, "solver.kind": kind}))["pantographs"][0]
            for kind in ("fe", "modal")}
     assert 0.0 < out["fe"]["std"] < float("inf")

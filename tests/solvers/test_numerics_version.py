@@ -42,10 +42,10 @@ def test_the_check_catches_moved_outputs_and_a_stale_fingerprint(current):
 
 
 def test_the_simulation_runner_keys_runs_by_the_numerics_version():
-    from workbench import dispatch as simulate
+    from workbench.engine import solvers
     from workbench.studies.model import SimulationRunner
 
-    assert simulate.SOLVER_VERSION == NUMERICS_VERSION
+    assert solvers.SOLVER_VERSION == NUMERICS_VERSION
     assert SimulationRunner().version == f"simulate:{NUMERICS_VERSION}"
 
 

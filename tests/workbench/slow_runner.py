@@ -18,7 +18,8 @@ class SlowRunner:
     def __init__(self, log: str, sleep_s: float):
         self.log, self.sleep_s = log, sleep_s
 
-    def run(self, case, histories):
+    def run(self, job, histories):
+        case = job.case
         with open(self.log, "a") as fh:
             fh.write(f"{os.getpid()} {case['i']}\n")
         time.sleep(self.sleep_s)
@@ -36,10 +37,10 @@ def started(log) -> list[tuple[int, int]]:
 
 
 if __name__ == "__main__":
-    from workbench.execute import execute
-    from workbench.store import Store
+    from workbench.engine.execute import execute
+    from workbench.engine.store import FileStore
 
     root, log, n, sleep_s = sys.argv[1], sys.argv[2], int(sys.argv[3]), float(sys.argv[4])
-    out = execute(cases(n), SlowRunner(log, sleep_s), Store(root), progress=False)
+    out = execute(cases(n), SlowRunner(log, sleep_s), FileStore(root), progress=False)
     assert [o.result["pantographs"][0]["y"] for o in out] == [2.0 * i for i in range(n)]
     print(json.dumps({"computed": sum(not o.from_store for o in out), "served": sum(o.from_store for o in out)}))

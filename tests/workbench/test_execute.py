@@ -13,8 +13,8 @@ import pandas as pd
 import pytest
 
 from studies_util import run, runs_table, write_study
-from workbench.execute import execute
-from workbench.store import Store, run_key
+from workbench.engine.execute import execute
+from workbench.engine.store import FileStore, run_key
 
 # a GA + descent study on a function that sleeps 30 ms per run: long enough to kill mid-way
 SLOW_OPT = {"kind": "optimise",
@@ -94,20 +94,21 @@ class _BatchRunner:
         self.threads = []
 
     @staticmethod
-    def group(case):
-        return case["line"]
+    def group(job):
+        return job.case["line"]
 
-    def run(self, case, histories):
-        return {"pantographs": [{"y": case["x"] * 2.0}], "wall_s": 0.0}
+    def run(self, job, histories):
+        return {"pantographs": [{"y": job.case["x"] * 2.0}], "wall_s": 0.0}
 
-    def run_batch(self, cases, histories, threads=None):
-        self.batches.append([(c["line"], c["x"]) for c in cases])
+    def iter_batch(self, jobs, histories, threads=None):
+        self.batches.append([(j.case["line"], j.case["x"]) for j in jobs])
         self.threads.append(threads)
-        return [self.run(c, histories) for c in cases]
+        results = [self.run(j, histories) for j in jobs]   # all of the batch, then each stored
+        yield from enumerate(results)
 
 
 def test_batched_runner_gets_grouped_batches_and_results_keep_their_order(tmp_path):
-    runner, store = _BatchRunner(), Store(tmp_path)
+    runner, store = _BatchRunner(), FileStore(tmp_path)
     cases = [{"line": "AB"[i % 2], "x": float(i)} for i in range(10)] + [{"line": "A", "x": 0.0}]
     out = execute(cases, runner, store, progress=False)
     assert [o.result["pantographs"][0]["y"] for o in out] == [2.0 * c["x"] for c in cases]
@@ -127,7 +128,8 @@ class _Flaky:
     def __init__(self, fixed=False):
         self.calls, self.fixed = [], fixed
 
-    def run(self, case, histories):
+    def run(self, job, histories):
+        case = job.case
         x = case["x"]
         self.calls.append(x)
         if x == 1 and not self.fixed:
@@ -137,7 +139,7 @@ class _Flaky:
 
 
 def test_raising_and_non_finite_runs_are_failed_kept_and_recomputed(tmp_path):
-    store, runner = Store(tmp_path), _Flaky()
+    store, runner = FileStore(tmp_path), _Flaky()
     cases = [{"x": float(x)} for x in (0, 1, 2, 3, 4, 1)]
     out = execute(cases, runner, store, progress=False)
     assert [o.error is None for o in out] == [True, False, False, False, True, False]
@@ -161,14 +163,15 @@ class _BadBatch(_BatchRunner):
     """A batched evaluator whose case x = 4 raises (so its whole batch call raises)."""
     version = "badbatch:1"
 
-    def run(self, case, histories):
+    def run(self, job, histories):
+        case = job.case
         if case["x"] == 4.0:
             raise RuntimeError("diverged")
-        return super().run(case, histories)
+        return super().run(job, histories)
 
 
 def test_a_batch_with_one_bad_case_fails_only_that_case(tmp_path):
-    runner, store = _BadBatch(), Store(tmp_path)
+    runner, store = _BadBatch(), FileStore(tmp_path)
     cases = [{"line": "A", "x": float(i)} for i in range(6)]
     out = execute(cases, runner, store, progress=False)
     assert [o.error for o in out] == [None] * 4 + ["RuntimeError: diverged", None]
@@ -183,7 +186,8 @@ class _Dies:
     def __init__(self, chunk_size):
         self.chunk_size = chunk_size
 
-    def run(self, case, histories):
+    def run(self, job, histories):
+        case = job.case
         if case["x"] == 13.0:
             os.kill(os.getpid(), signal.SIGKILL)
         time.sleep(0.02)
@@ -192,7 +196,7 @@ class _Dies:
 
 @pytest.mark.parametrize("chunk_size", [1, 4])   # 4: runs before and after it in its chunk survive
 def test_a_worker_process_that_dies_fails_only_its_run(tmp_path, chunk_size):
-    store = Store(tmp_path)
+    store = FileStore(tmp_path)
     cases = [{"x": float(i)} for i in range(32)]
     out = execute(cases, _Dies(chunk_size), store, jobs=2, progress=False)
     assert [i for i, o in enumerate(out) if o.error] == [13]
@@ -226,15 +230,15 @@ def test_killed_study_rerun_computes_only_what_was_in_flight_or_not_started(tmp_
     n, log, root = 16, tmp_path / "log", tmp_path / "store"
     _kill_when_stored(_slow_study(root, log, n, 0.1), root, 6)
     done = _stored(root)
-    stale = Store(root).claims()
+    stale = FileStore(root).claims()
     assert 6 <= done < n and len(stale) <= 1 and not any(c["live"] for c in stale)   # at most one in flight
     in_flight = len(stale)
     before = len(started(log))
-    out = execute(cases(n), SlowRunner(str(log), 0.0), Store(root), progress=False)
+    out = execute(cases(n), SlowRunner(str(log), 0.0), FileStore(root), progress=False)
     rerun = [i for _, i in started(log)[before:]]
     assert len(rerun) == n - done and sum(o.from_store for o in out) == done      # finished runs reused
     assert len([i for i in rerun if i in {j for _, j in started(log)[:before]}]) == in_flight  # only the one in flight again
-    assert Store(root).info()["claims"] == 0
+    assert FileStore(root).info()["claims"] == 0
     print(f"killed after {done} of {n} stored, {in_flight} in flight; rerun computed {len(rerun)}")
 
 
@@ -254,7 +258,7 @@ def test_two_studies_on_one_store_share_the_runs_and_survive_a_kill(tmp_path):
     twice = by_a & by_b
     assert len(twice) <= 1 and len(runs) == n + len(twice)         # only A's run in flight at the kill ran twice
     assert json.loads(out)["computed"] == len(by_b)                 # B served the others from the store
-    assert _stored(root) == n and Store(root).info()["claims"] == 0
+    assert _stored(root) == n and FileStore(root).info()["claims"] == 0
     print(f"A computed {len(by_a)}, B {len(by_b)}, twice (A's run in flight at the kill): {len(twice)}")
 
 
@@ -262,7 +266,7 @@ def test_two_studies_on_one_store_share_the_runs_and_survive_a_kill(tmp_path):
 @pytest.mark.parametrize("address", ["tcp://127.0.0.1:8786", "tls://sched.example.org:8786", "localhost:8786",
                                      "tcp://[::1]:8786", "inproc://10.0.0.1/1234/1"])
 def test_scheduler_addresses_that_distributed_accepts(address):
-    from workbench.execute import check_scheduler
+    from workbench.engine.execute import check_scheduler
 
     assert check_scheduler(address) == address
 
@@ -274,14 +278,14 @@ def test_a_bad_scheduler_address_is_a_config_error_before_anything_runs(tmp_path
 
     runner = _Flaky()
     with pytest.raises(ConfigError, match=r"--scheduler / execution.scheduler: .* expected tcp://HOST:PORT"):
-        execute([{"x": 0.0}], runner, Store(tmp_path), scheduler=address, progress=False)
+        execute([{"x": 0.0}], runner, FileStore(tmp_path), scheduler=address, progress=False)
     assert runner.calls == [] and not (tmp_path / "claims").exists()
 
 
 def test_an_unreachable_scheduler_fails_quickly(tmp_path, monkeypatch):
     import socket
 
-    from workbench import execute as ex
+    from workbench.engine import execute as ex
     from workbench.config import ConfigError
 
     with socket.socket() as s:             # a port nothing listens on
@@ -290,15 +294,16 @@ def test_an_unreachable_scheduler_fails_quickly(tmp_path, monkeypatch):
     monkeypatch.setattr(ex, "DASK_CONNECT_TIMEOUT_S", 3)
     t0 = time.perf_counter()
     with pytest.raises(ConfigError, match="cannot connect within 3 s"):
-        execute([{"x": 0.0}], _Flaky(), Store(tmp_path), scheduler=f"tcp://127.0.0.1:{port}", progress=False)
+        execute([{"x": 0.0}], _Flaky(), FileStore(tmp_path), scheduler=f"tcp://127.0.0.1:{port}", progress=False)
     assert time.perf_counter() - t0 < 10
-    assert Store(tmp_path).info()["claims"] == 0          # claims given back
+    assert FileStore(tmp_path).info()["claims"] == 0          # claims given back
 
 
 class _Sleepy:
     version, chunk_size = "sleepy:1", 1
 
-    def run(self, case, histories):
+    def run(self, job, histories):
+        case = job.case
         time.sleep(0.5)
         return {"pantographs": [{"y": case["x"]}]}
 
@@ -308,7 +313,7 @@ def test_a_cluster_that_loses_all_its_workers_says_so(tmp_path, monkeypatch):
 
     from dask.distributed import LocalCluster
 
-    from workbench import execute as ex
+    from workbench.engine import execute as ex
     from workbench.config import ConfigError
 
     monkeypatch.setattr(ex, "LOST_WORKERS_GRACE_S", 1.5)
@@ -316,10 +321,10 @@ def test_a_cluster_that_loses_all_its_workers_says_so(tmp_path, monkeypatch):
         threading.Timer(1.0, lambda: cluster.scale(0)).start()
         t0 = time.perf_counter()
         with pytest.raises(ConfigError, match="no workers for 2 s with .* tasks pending"):
-            execute([{"x": float(i)} for i in range(40)], _Sleepy(), Store(tmp_path),
+            execute([{"x": float(i)} for i in range(40)], _Sleepy(), FileStore(tmp_path),
                     scheduler=cluster.scheduler_address, progress=False)
         assert time.perf_counter() - t0 < 20
-    assert _stored(tmp_path) >= 1 and Store(tmp_path).info()["claims"] == 0   # what finished is stored
+    assert _stored(tmp_path) >= 1 and FileStore(tmp_path).info()["claims"] == 0   # what finished is stored
 
 
 class _Streaming(_BatchRunner):
@@ -330,21 +335,21 @@ class _Streaming(_BatchRunner):
         super().__init__()
         self.store, self.seen_stored = store, []
 
-    def iter_batch(self, cases, histories, threads=None):
-        self.batches.append([(c["line"], c["x"]) for c in cases])
-        for i, c in enumerate(cases):
+    def iter_batch(self, jobs, histories, threads=None):
+        self.batches.append([(j.case["line"], j.case["x"]) for j in jobs])
+        for i, j in enumerate(jobs):
             # every earlier result of this batch is in the store before the next one starts
-            self.seen_stored.append(sum(self.store.get_valid(run_key(d, self.version)) is not None for d in cases))
-            yield i, self.run(c, histories)
+            self.seen_stored.append(sum(self.store.get_valid(d.key) is not None for d in jobs))
+            yield i, self.run(j, histories)
 
-    def run(self, case, histories):
-        if case["x"] == 2.0:
+    def run(self, job, histories):
+        if job.case["x"] == 2.0:
             raise RuntimeError("diverged")
-        return super().run(case, histories)
+        return super().run(job, histories)
 
 
 def test_a_streaming_batch_stores_each_result_as_it_finishes(tmp_path):
-    store = Store(tmp_path)
+    store = FileStore(tmp_path)
     runner = _Streaming(store)
     cases = [{"line": "A", "x": float(i)} for i in range(3)]
     out = execute(cases, runner, store, progress=False)

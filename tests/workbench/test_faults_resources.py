@@ -18,9 +18,9 @@ import pytest
 from slow_runner import SlowRunner, cases, started
 from studies_util import write_study
 from workbench import cli
-from workbench import execute as ex
+from workbench.engine import execute as ex
 from workbench.config import ConfigError
-from workbench.store import Store
+from workbench.engine.store import FileStore
 
 HERE = Path(__file__).parent
 ENV = {**os.environ, "PYTHONPATH": os.pathsep.join([str(HERE.parents[1]), str(HERE), os.environ.get("PYTHONPATH", "")])}
@@ -46,11 +46,11 @@ def _resumes(root: Path, n: int) -> None:
     assert sum(o.from_store for o in out) == done                  # nothing finished is lost
     assert [o.result["pantographs"][0]["y"] for o in out] == [2.0 * i for i in range(n)]   # nothing wrong
     # no live claim is left (a dead study's stale claims are swept by the store, test_faults_store.py)
-    assert not any(c["live"] for c in Store(root).claims())
+    assert not any(c["live"] for c in FileStore(root).claims())
 
 
 def execute_slow(root: Path, n: int, **kw):
-    return ex.execute(cases(n), SlowRunner(str(root.parent / "rerun.log"), 0.0), Store(root), progress=False, **kw)
+    return ex.execute(cases(n), SlowRunner(str(root.parent / "rerun.log"), 0.0), FileStore(root), progress=False, **kw)
 
 
 # --------------------------------------------------------------------------- workers <= cores
@@ -76,7 +76,7 @@ def test_jobs_16_on_a_5_run_study_starts_at_most_one_worker_per_core(tmp_path, c
     """The issue's check: ``run --jobs 16`` on a 5-run study; the workers are counted by their pids."""
     n, log, root = 5, tmp_path / "log", tmp_path / "store"
     c = ex.cores()
-    out = ex.execute(cases(n), SlowRunner(str(log), 0.3), Store(root), jobs=16, progress=False)
+    out = ex.execute(cases(n), SlowRunner(str(log), 0.3), FileStore(root), jobs=16, progress=False)
     pids = {pid for pid, _ in started(log)}
     assert len(pids) <= min(c, n) and os.getpid() not in pids or (min(c, n) == 1 and pids == {os.getpid()})
     assert [o.result["pantographs"][0]["y"] for o in out] == [2.0 * i for i in range(n)]
@@ -99,9 +99,9 @@ def test_jobs_16_on_a_5_run_study_starts_at_most_one_worker_per_core(tmp_path, c
 SCRIPT = textwrap.dedent("""
     import sys
     from slow_runner import SlowRunner, cases
-    from workbench.execute import execute
-    from workbench.store import Store
-    execute(cases(int(sys.argv[3])), SlowRunner(sys.argv[2], float(sys.argv[4])), Store(sys.argv[1]), jobs=2,
+    from workbench.engine.execute import execute
+    from workbench.engine.store import FileStore
+    execute(cases(int(sys.argv[3])), SlowRunner(sys.argv[2], float(sys.argv[4])), FileStore(sys.argv[1]), jobs=2,
             progress=False)
 """)
 
@@ -183,7 +183,8 @@ def test_a_profile_component_has_no_rms_to_vary(tmp_path, capsys):
 class _Sleepy:
     version, chunk_size = "sleepy:1", 1
 
-    def run(self, case, histories):
+    def run(self, job, histories):
+        case = job.case
         time.sleep(0.3)
         return {"pantographs": [{"y": 2.0 * case["i"]}]}
 
@@ -221,12 +222,12 @@ def test_losing_every_dask_worker_fails_in_the_grace_and_the_rerun_resumes(tmp_p
         threading.Timer(1.5, lambda: cluster.scale(0)).start()
         t0 = time.perf_counter()
         with pytest.raises(ConfigError, match="no workers for 2 s"):
-            ex.execute(cases(n), _Sleepy(), Store(root), scheduler=cluster.scheduler_address, progress=False)
+            ex.execute(cases(n), _Sleepy(), FileStore(root), scheduler=cluster.scheduler_address, progress=False)
         assert time.perf_counter() - t0 < 20
     assert "Traceback" not in capfd.readouterr().err
     done = _stored(root)
-    assert 1 <= done < n and Store(root).info()["claims"] == 0
-    out = ex.execute(cases(n), _Sleepy(), Store(root), progress=False)       # the rerun, here locally
+    assert 1 <= done < n and FileStore(root).info()["claims"] == 0
+    out = ex.execute(cases(n), _Sleepy(), FileStore(root), progress=False)       # the rerun, here locally
     assert sum(o.from_store for o in out) == done
     assert [o.result["pantographs"][0]["y"] for o in out] == [2.0 * i for i in range(n)]
 
@@ -245,15 +246,15 @@ def test_a_lost_dask_scheduler_is_one_line_and_the_rerun_resumes(tmp_path, capfd
         threading.Thread(target=lose, daemon=True).start()
         t0 = time.perf_counter()
         with pytest.raises(ConfigError, match="lost the connection to the Dask scheduler; the finished runs are stored"):
-            ex.execute(cases(n), _Sleepy(), Store(root), scheduler=cluster.scheduler_address, progress=False)
+            ex.execute(cases(n), _Sleepy(), FileStore(root), scheduler=cluster.scheduler_address, progress=False)
         assert time.perf_counter() - t0 < 30
     finally:
         cluster.close()
     err = capfd.readouterr().err
     assert "Traceback" not in err and "distributed" not in err, err     # no foreign log lines
     done = _stored(root)
-    assert 2 <= done < n and Store(root).info()["claims"] == 0
-    out = ex.execute(cases(n), _Sleepy(), Store(root), progress=False)
+    assert 2 <= done < n and FileStore(root).info()["claims"] == 0
+    out = ex.execute(cases(n), _Sleepy(), FileStore(root), progress=False)
     assert sum(o.from_store for o in out) == done
     assert [o.result["pantographs"][0]["y"] for o in out] == [2.0 * i for i in range(n)]
 

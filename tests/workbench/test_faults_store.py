@@ -22,11 +22,11 @@ import pytest
 
 from studies_util import runs_table, write_study
 from workbench import cli
-from workbench import store as store_mod
+from workbench.engine import store as store_mod
 from workbench.config import shared_inputs
 from workbench.config.schema import InputChanged, IrregularityComponent, read_columns
-from workbench.execute import execute
-from workbench.store import Store, run_key
+from workbench.engine.execute import execute
+from workbench.engine.store import FileStore, run_key
 
 # 16 runs of a test function (microseconds each): the store, not the model, is under test
 MORRIS = {"kind": "morris", "model": {"function": "ishigami"},
@@ -149,7 +149,7 @@ def test_a_store_written_before_checksums_is_served_not_recomputed(clean, tmp_pa
     # and such a record moved under another key is still caught (its key is checked)
     recs = _records(tmp_path / "store")
     recs[0].write_bytes(recs[1].read_bytes())
-    assert Store(tmp_path / "store").get(recs[0].stem) is None
+    assert FileStore(tmp_path / "store").get(recs[0].stem) is None
 
 
 def test_the_run_key_of_existing_runs_is_unchanged():
@@ -170,7 +170,8 @@ class _HistoryRunner:
     """A runner with time histories (as the simulator's nominal runs): cheap and deterministic."""
     version = "hist:1"
 
-    def run(self, case, histories):
+    def run(self, job, histories):
+        case = job.case
         t = np.linspace(0.0, 1.0, 50)
         out = {"pantographs": [{"std": float(case["i"]) + 0.5}]}
         if histories:
@@ -184,20 +185,20 @@ def test_damaged_histories_are_recomputed_and_never_served(tmp_path, capsys):
     served are the clean ones."""
     cases = [{"i": i} for i in range(5)]
     root = tmp_path / "store"
-    first = execute(cases, _HistoryRunner(), Store(root), histories=True, progress=False)
-    clean = {o.key: Store(root).histories(o.key) for o in first}
-    npz = [Store(root)._path("histories", o.key, ".npz") for o in first]
+    first = execute(cases, _HistoryRunner(), FileStore(root), histories=True, progress=False)
+    clean = {o.key: FileStore(root).histories(o.key) for o in first}
+    npz = [FileStore(root)._path("histories", o.key, ".npz") for o in first]
     npz[0].write_bytes(b"not a zip file at all")
     raw = bytearray(npz[1].read_bytes())
     raw[len(raw) // 2] ^= 0xFF
     npz[1].write_bytes(bytes(raw))
-    legacy = Store(root)._path("runs", first[2].key, ".json")
+    legacy = FileStore(root)._path("runs", first[2].key, ".json")
     _edit(legacy, lambda r: [r.pop("checksum"), r.pop("histories_sha256")])
     npz[2].write_bytes(b"PK\x03\x04garbage")
     assert cli.main(["store", "info", "--store", str(root)]) == 0
     assert cli.main(["store", "verify", "--store", str(root)]) == 3
     assert "3 damaged: histories 3" in capsys.readouterr().out
-    store = Store(root)
+    store = FileStore(root)
     again = execute(cases, _HistoryRunner(), store, histories=True, progress=False)
     assert [o.from_store for o in again] == [False, False, False, True, True]
     assert store.damage_summary()["by_kind"] == {"histories": 3}
@@ -232,7 +233,7 @@ def test_stale_claims_and_marks_are_cleaned_when_a_study_ends(tmp_path, capsys):
     marks of its dead pool) is gone after the next study; a live study's claim and mark stay."""
     rc, _ = _run(tmp_path)
     root = tmp_path / "store"
-    store = Store(root)
+    store = FileStore(root)
     keys = [p.stem for p in _records(root)]
     dead = _dead_pid()
 
@@ -411,7 +412,7 @@ def test_a_really_full_disk(clean, tmp_path, capsys):
         err = capsys.readouterr().err.strip()
         assert rc == 4 and summary is None, err
         assert len(err.splitlines()) == 1 and "No space left on device" in err and str(disk) in err, err
-        stored = {p.stem for p in _records(disk) if Store(disk).get(p.stem) is not None}
+        stored = {p.stem for p in _records(disk) if FileStore(disk).get(p.stem) is not None}
         assert len(stored) == len(_records(disk))                 # whatever was written is intact
         subprocess.run(["mount", "-o", "remount,size=1m", str(disk)], check=True)
         _finished_runs_kept(tmp_path, stored, clean, capsys)
@@ -441,7 +442,8 @@ class _ProfileRunner:
     def __init__(self, hook=None):
         self.hook, self.calls = hook, 0
 
-    def run(self, case, histories):
+    def run(self, job, histories):
+        case = job.case
         self.calls += 1
         if self.hook:
             self.hook(self.calls)
@@ -464,7 +466,7 @@ def test_a_profile_swapped_mid_study_and_restored_reruns_to_the_clean_results(tm
     _profile(other, 0.010)
     original = wire.read_bytes()
     cases = _profile_cases(wire)
-    clean = execute(cases, _ProfileRunner(), Store(tmp_path / "clean"), progress=False)
+    clean = execute(cases, _ProfileRunner(), FileStore(tmp_path / "clean"), progress=False)
 
     def hook(call):
         _forget_files()                 # as a fresh worker process: nothing cached
@@ -473,7 +475,7 @@ def test_a_profile_swapped_mid_study_and_restored_reruns_to_the_clean_results(tm
         elif call == 4:
             wire.write_bytes(original)
 
-    store = Store(tmp_path / "store")
+    store = FileStore(tmp_path / "store")
     swapped = execute(cases, _ProfileRunner(hook), store, progress=False)
     assert [o.error is None for o in swapped] == [True, True, False, True]
     err = swapped[2].error
@@ -497,7 +499,7 @@ def test_a_profile_swapped_after_the_study_read_it_fails_in_worker_processes(tmp
     _profile(wire, 0.003)
     cases = _profile_cases(wire)
     _profile(wire, 0.010)
-    store = Store(tmp_path / "store")
+    store = FileStore(tmp_path / "store")
     out = execute(cases, _ProfileRunner(), store, jobs=2, progress=False)
     assert all(o.error and "InputChanged" in o.error and str(wire) in o.error for o in out)
     assert all(store.get_valid(o.key) is None for o in out)
@@ -571,7 +573,7 @@ def test_a_profile_swapped_mid_simulation_study_and_restored_reruns_to_a_clean_r
     failed = json.loads((tmp_path / "swapped" / "results" / "study" / "failed_runs.json").read_text())
     assert "InputChanged" in failed[0]["error"] and str(wire) in failed[0]["error"]
     monkeypatch.undo()
-    cstore, sstore = Store(tmp_path / "clean" / "store"), Store(tmp_path / "swapped" / "store")
+    cstore, sstore = FileStore(tmp_path / "clean" / "store"), FileStore(tmp_path / "swapped" / "store")
     for p in _records(sstore.root):                   # nothing wrong is stored under any key
         rec = sstore.get(p.stem)
         if rec["status"] == "ok":
@@ -585,7 +587,7 @@ def test_a_profile_swapped_mid_simulation_study_and_restored_reruns_to_a_clean_r
 def test_checksums_cover_the_content_not_the_layout(tmp_path):
     """A record re-serialised (indented, keys reordered) with the same content is intact; one byte of
     a value changed is not; a record whose key is not its case's is never written."""
-    store = Store(tmp_path)
+    store = FileStore(tmp_path)
     case = {"i": 1, "x": [0.1, 0.2]}
     k = run_key(case, "v1")
     store.put(k, case, "v1", {"pantographs": [{"std": 1.25, "max": 3}], "wall_s": 0.5})
@@ -625,7 +627,7 @@ def test_store_info_never_fails_on_damaged_claims_or_marks(tmp_path, monkeypatch
         (root / "runs" / k[:2] / f"{k}.json").unlink(missing_ok=True)
     rc, again = _run(tmp_path)
     assert rc == 0 and again["provenance"]["computed"] == 4
-    assert Store(root).info()["claims"] == 0
+    assert FileStore(root).info()["claims"] == 0
 
 
 def test_a_base_motion_history_is_pinned_too(tmp_path):
@@ -696,10 +698,10 @@ def test_a_study_killed_with_its_pool_leaves_nothing_after_the_resume(tmp_path):
     psutil.wait_procs(family, timeout=10)
     root = folder / "store"
     stored = {p.stem for p in _records(root)}
-    left = len(Store(root).claims()) + len(list((root / "running").glob("*")))
+    left = len(FileStore(root).claims()) + len(list((root / "running").glob("*")))
     assert left > 0 and len(stored) < clean["provenance"]["computed"]    # killed mid-way, leftovers there
     rc, resumed = _run(folder, study)
     assert rc == 0 and resumed["provenance"]["store_hits"] >= len(stored)
     _same(resumed, clean, folder, tmp_path / "clean")
-    info = Store(root).info()
+    info = FileStore(root).info()
     assert info["claims"] == 0 and not list((root / "running").glob("*")), info

@@ -7,7 +7,8 @@ import json
 
 import numpy as np
 
-from workbench import dispatch, plausibility
+from workbench import plausibility
+from workbench.engine import solvers
 from workbench.cli import main
 from workbench.config import build_case
 
@@ -44,11 +45,11 @@ def test_simulate_json_and_the_study_path_carry_the_warning(capsys):
                  "--json", *over]) == 0
     out = json.loads(capsys.readouterr().out)
     assert "local_defect_unresolved" in [w["code"] for w in out["warnings"]]
-    # the studies' runner summarises through dispatch.iter_cases: the same warnings per run
+    # the studies' runner summarises through solvers.iter_jobs: the same warnings per run
     case = build_case("en50318-2002", "en50318-2002", 250.0, overrides={
         "catenary.spans.count": 4, "solver.kind": "modal",
         "catenary.irregularity": [{"kind": "local", "position": 100.0, "length": 0.5, "amplitude": 0.002}]})
-    (res,) = dispatch.run_cases([case])
+    (res,) = solvers.run_jobs([case])
     assert "local_defect_unresolved" in [w["code"] for w in res["warnings"]]
 
 

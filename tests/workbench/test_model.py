@@ -57,7 +57,7 @@ def test_dsa380_study_uplift_holds_the_measured_mean_contact_force():
     import yaml
     from pathlib import Path
 
-    from workbench import dispatch as sim
+    from workbench.engine import solvers
 
     study = yaml.safe_load((Path(__file__).parents[2] / "studies" / "dsa380_optimise.yaml").read_text())
     over = dict(study["model"]["overrides"])
@@ -66,9 +66,9 @@ def test_dsa380_study_uplift_holds_the_measured_mean_contact_force():
     over["solver.stop_after_window"] = study["solver"]["stop_after_window"]
     preset_law = {k: v for k, v in over.items() if not k.startswith("pantograph.uplift.aero")}
     for v, fm in ((250, 132.71), (300, 157.67), (350, 192.39)):
-        res = sim.solve(build_case(study["model"]["catenary"], study["model"]["pantograph"], float(v), overrides=over))
+        res = solvers.solve(build_case(study["model"]["catenary"], study["model"]["pantograph"], float(v), overrides=over))
         assert abs(res.stats[0]["mean"] - fm) <= 2.5, (v, res.stats[0]["mean"])
-        res = sim.solve(build_case(study["model"]["catenary"], study["model"]["pantograph"], float(v),
+        res = solvers.solve(build_case(study["model"]["catenary"], study["model"]["pantograph"], float(v),
                                    overrides=preset_law))
         assert res.stats[0]["mean"] < fm - 2.5, (v, res.stats[0]["mean"])
 

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from studies_util import assert_one_line_error
-from workbench import cli, dispatch
+from workbench import cli
+from workbench.engine import solvers
 from workbench.config import ConfigError, build_case, check_path, get_path
 from workbench.config.load import field_info, set_path, value_kind
 
@@ -36,7 +37,7 @@ def en50318_sigma():
         for name, over in (("nominal", {}), ("harmonic", {"catenary.irregularity": [
                 {"kind": "harmonic", "amplitude": 0.003, "wavelength": 12.0}]})):
             case = build_case("en50318-2002", "en50318-2002", 250.0, overrides={"solver.kind": solver, **over})
-            out[solver, name] = dispatch.run_case(case)["pantographs"][0]["std"]
+            out[solver, name] = solvers.run_case(case)["pantographs"][0]["std"]
     return out
 
 
@@ -74,8 +75,8 @@ def test_harmonic_equals_the_same_sinusoid_as_a_profile_csv(tmp_path):
         {"kind": "harmonic", "amplitude": 0.003, "wavelength": 12.0, "phase": 0.4}]})
     profile = build_case(str(tmp_path / "line.yaml"), "en50318-2002", 250.0, overrides=COARSE)
     assert profile.catenary.irregularity[0].file == str(tmp_path / "wire.csv")
-    nominal = dispatch.solve(build_case(LINE, "en50318-2002", 250.0, overrides=COARSE))
-    rh, rp = dispatch.solve(harmonic), dispatch.solve(profile)
+    nominal = solvers.solve(build_case(LINE, "en50318-2002", 250.0, overrides=COARSE))
+    rh, rp = solvers.solve(harmonic), solvers.solve(profile)
     effect = np.max(np.abs(rh.force - nominal.force))
     assert effect > 10.0                          # the comparison is not between two nominal runs
     assert np.max(np.abs(rp.force - rh.force)) < 1e-3 * effect
@@ -89,7 +90,7 @@ def test_zero_amplitudes_are_the_nominal_run_bit_for_bit():
                                             {"kind": "random", "rms": 0.0, "wavelength_min": 2.0,
                                              "wavelength_max": 50.0}],
         "pantograph.base_motion": [{"kind": "harmonic", "amplitude": 0.0, "frequency": 1.5}]})
-    a, b = dispatch.solve(base), dispatch.solve(zero)
+    a, b = solvers.solve(base), solvers.solve(zero)
     assert np.array_equal(a.force, b.force) and np.array_equal(a.height, b.height)
 
 
@@ -106,14 +107,14 @@ def test_rvpcp_counts_the_irregularity_in_the_fe_and_modal_paths():
         irregular = build_case(LINE, "en50318-2002", 250.0, overrides={**over, **harmonic})
         ranges = []
         for case in (nominal, irregular):
-            res = dispatch.solve(case)
+            res = solvers.solve(case)
             sel = (res.x[0] >= res.window[0]) & (res.x[0] <= res.window[1])
             point = res.height[0, sel]
             if case is irregular:
                 point = point + a * np.cos(2 * np.pi * res.x[0, sel] / wavelength)
             ranges.append(1e3 * float(np.max(point) - np.min(point)))
             assert res.stats[0]["rvpcp_mm"] == ranges[-1]
-        batched = dispatch.run_cases([nominal, irregular])
+        batched = solvers.run_jobs([nominal, irregular])
         assert [b["pantographs"][0]["rvpcp_mm"] for b in batched] == ranges
 
 
@@ -129,7 +130,7 @@ def test_head_mode_participation_enters_the_case_only_when_set():
     head modes keeps its run key (the literal: computed before the field existed); set, it is
     in the dump, the key, and the solver's mode tuple."""
     from workbench.config.convert import pantograph_params
-    from workbench.store import run_key
+    from workbench.engine.store import run_key
 
     case = build_case("metro-rigid", "metro-3mass-flexible-head", 60.0)
     assert all("participation" not in m for m in case.model_dump(mode="json")["pantograph"]["head"]["modes"])
@@ -144,11 +145,11 @@ def test_head_mode_participation_enters_the_case_only_when_set():
 
 
 def test_base_motion_and_head_modes_change_the_run():
-    base = dispatch.run_case(build_case(LINE, "en50318-2002", 250.0, overrides=COARSE))["pantographs"][0]["std"]
-    moved = dispatch.run_case(build_case(LINE, "en50318-2002", 250.0, overrides={
+    base = solvers.run_case(build_case(LINE, "en50318-2002", 250.0, overrides=COARSE))["pantographs"][0]["std"]
+    moved = solvers.run_case(build_case(LINE, "en50318-2002", 250.0, overrides={
         **COARSE, "pantograph.base_motion": [{"kind": "random", "rms": 0.005, "frequency_min": 0.5,
                                               "frequency_max": 5.0, "seed": 3}]}))["pantographs"][0]["std"]
-    modes = dispatch.run_case(build_case(LINE, "en50318-2002", 250.0, overrides={
+    modes = solvers.run_case(build_case(LINE, "en50318-2002", 250.0, overrides={
         **COARSE, "pantograph.head.modes": [{"frequency": 40.0, "modal_mass": 3.0, "damping_ratio": 0.02}]}))
     assert moved != base and modes["pantographs"][0]["std"] != base
 

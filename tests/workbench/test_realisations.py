@@ -12,7 +12,7 @@ from studies_util import write_study
 from workbench import realisations
 from workbench.cli import main
 from workbench.config import build_case
-from workbench.store import run_key
+from workbench.engine.store import run_key
 
 SHORT = {"catenary.spans.count": 4}
 RANDOM = [{"kind": "random", "rms": 0.002, "wavelength_min": 2.0, "wavelength_max": 55.0, "seed": 1}]

@@ -122,7 +122,7 @@ def test_report_needs_no_simulator(tmp_path):
             "from workbench.report import write_report\n"
             f"p = write_report({str(folder)!r}, {str(tmp_path / 'r.html')!r})\n"
             "bad = [m for m, v in sys.modules.items() if v is not None and m.startswith(('solvers', 'numba', 'workbench.studies', "
-            "'workbench.execute', 'workbench.store', 'dask', 'joblib'))]\n"
+            "'workbench.engine', 'dask', 'joblib'))]\n"
             "assert not bad, bad\nprint('ok', p.stat().st_size)\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr

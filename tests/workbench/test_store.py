@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from workbench import cli
-from workbench.store import Store, run_key
+from workbench.engine.store import FileStore, run_key
 
 CASE = {"pantograph": {"head": {"mass": 7.2, "damping": 10.0}}, "operation": {"speed_kmh": 250.0}}
 
@@ -23,7 +23,7 @@ def test_key_is_canonical_and_covers_every_field_and_the_version():
 
 
 def test_put_get_round_trip_atomic_and_histories(tmp_path):
-    store = Store(tmp_path / "s")
+    store = FileStore(tmp_path / "s")
     k = run_key(CASE, "v1")
     assert store.get(k) is None
     hist = {"t": np.linspace(0, 1, 5), "force": np.ones((1, 5))}
@@ -36,7 +36,7 @@ def test_put_get_round_trip_atomic_and_histories(tmp_path):
 
 
 def test_truncated_record_counts_as_missing(tmp_path):
-    store = Store(tmp_path)
+    store = FileStore(tmp_path)
     k = run_key(CASE, "v1")
     store.put(k, CASE, "v1", {"pantographs": []})
     path = next((tmp_path / "runs").rglob("*.json"))
@@ -45,7 +45,7 @@ def test_truncated_record_counts_as_missing(tmp_path):
 
 
 def test_store_info_and_clear_commands(tmp_path, capsys):
-    store = Store(tmp_path)
+    store = FileStore(tmp_path)
     for i in range(3):
         store.put(run_key({"i": i}, "v1"), {"i": i}, "v1", {"pantographs": []})
     assert cli.main(["store", "info", "--store", str(tmp_path)]) == 0
@@ -77,7 +77,7 @@ def _fake_claim(store: Store, key: str, pid: int, host: str, age_s: float = 0.0)
 
 
 def test_failed_records_are_kept_but_never_valid(tmp_path):
-    store = Store(tmp_path)
+    store = FileStore(tmp_path)
     k = run_key(CASE, "v1")
     store.put_failed(k, CASE, "v1", "ValueError: bad geometry")
     rec = store.get(k)
@@ -98,7 +98,7 @@ def test_claims_are_exclusive_and_stale_ones_are_taken_over(tmp_path):
     import os
     import socket
 
-    store = Store(tmp_path)
+    store = FileStore(tmp_path)
     k = [run_key({"i": i}, "v1") for i in range(5)]
     assert store.claim(k[0]) and not store.claim(k[0])           # exclusive, even within one process
     st = store.claim_state(k[0])
@@ -120,7 +120,7 @@ def test_claims_are_exclusive_and_stale_ones_are_taken_over(tmp_path):
 def test_store_clear_leaves_live_claims_and_says_so(tmp_path, capsys):
     import socket
 
-    store = Store(tmp_path)
+    store = FileStore(tmp_path)
     store.put(run_key({"i": 0}, "v1"), {"i": 0}, "v1", {"pantographs": []})
     live, stale = run_key({"i": 1}, "v1"), run_key({"i": 2}, "v1")
     _fake_claim(store, live, 1, "another-host")

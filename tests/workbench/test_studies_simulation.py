@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 from studies_util import run, runs_table
-from workbench import dispatch as simulate
+from workbench.engine import solvers
 from workbench.config import build_case
 
 SMALL = {"model": {"catenary": "en50318-2002", "pantograph": "en50318-2002",
@@ -28,7 +28,7 @@ def test_oat_on_a_small_catenary_writes_the_results_contract(tmp_path):
     # the study's nominal is exactly a direct simulation of the same case
     case = build_case("en50318-2002", "en50318-2002", 250, overrides={"catenary.spans.count": 4},
                       extra={"solver": {"element_length": 1.0, "time_step": 0.002}})
-    direct = simulate.run_case(case)["pantographs"][0]
+    direct = solvers.run_case(case)["pantographs"][0]
     nominal = s["nominal"]["250"][0]
     for k in ("mean", "std", "stat_min", "max", "uplift_max_mm"):
         assert nominal[k] == pytest.approx(direct[k], rel=1e-12)   # same numerics, same case
@@ -79,7 +79,7 @@ def test_optimise_writes_the_optimum_time_histories(tmp_path):
     # on the solver the study chose (auto: modal once the mode cache holds this catenary's basis)
     case = build_case("en50318-2002", "en50318-2002", 250, overrides={"catenary.spans.count": 4, **opt["values"]},
                       extra={"solver": {"element_length": 1.0, "time_step": 0.002, "kind": s["solver"]["chosen"]}})
-    direct = simulate.run_case(case, histories=True)
+    direct = solvers.run_case(case, histories=True)
     with np.load(folder / "optimum" / "speed_250.npz") as h:
         np.testing.assert_array_equal(h["force"], direct["histories"]["force"])   # the optimum's own run
 
@@ -88,16 +88,16 @@ def test_each_run_is_computed_once_nominal_included(tmp_path, monkeypatch):
     """Issue 23 item 4: the nominal runs once per speed, with its histories, and serves the kind,
     the final nominal evaluation and nominal/speed_<kmh>.npz from the store (and still counts
     as computed by this study, not as a store hit)."""
-    from workbench.store import Store
+    from workbench.engine.store import FileStore
 
     puts = []
-    real = Store.put
+    real = FileStore.put
 
     def counting(self, key, case, version, result):
         puts.append(key)
         return real(self, key, case, version, result)
 
-    monkeypatch.setattr(Store, "put", counting)
+    monkeypatch.setattr(FileStore, "put", counting)
     study = {**SMALL, "kind": "oat", "parameters": [{"path": "pantograph.uplift.static"}]}
     s = run(tmp_path, study)
     assert len(puts) == len(set(puts)) == 3   # nominal, -10 %, +10 %: each stored once

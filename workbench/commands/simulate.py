@@ -5,9 +5,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..api import SimulationResult, run_simulation, simulation_case
+from ..api import SimulationResult, simulate_case, simulation_case
 from ..cli import check_file, schema_number
 from ..config import ConfigError
+from ..engine import solvers
 from ..config.load import parse_assignment
 from ..config.schema import Case
 from ..outputs import OUTPUTS, units_map
@@ -24,7 +25,7 @@ def add_model_arguments(p) -> None:
                    help="number of pantographs (default 1)")
     p.add_argument("--spacing", type=schema_number("operation.spacing"), default=None,
                    help="pantograph spacing [m] (default 200)")
-    p.add_argument("--solver", choices=["fe", "modal"], default=None,
+    p.add_argument("--solver", choices=solvers.kinds(), default=None,
                    help="fe (default) or modal; a rigid catenary is always solved by modes")
     p.add_argument("--modes", type=schema_number("solver.modes"), default=None, help="modal solver: number of modes")
     p.add_argument("--cutoff-hz", type=schema_number("solver.cutoff_hz"), default=None,
@@ -210,13 +211,12 @@ def as_json(r: SimulationResult, compile_s: float) -> dict:
 
 
 def main(args) -> int:
-    from .. import dispatch
 
     check_outputs(args)
     case = case_from_args(args, args.speed)
-    compile_s = dispatch.warm_up(case)
+    compile_s = solvers.warm_up(case)
     history = args.save is not None or args.plot is not None
-    result = run_simulation(case, history=history)
+    result = simulate_case(case, history=history)
     res = as_json(result, compile_s)
     if args.json:
         print(json.dumps(res))

@@ -32,9 +32,9 @@ def _kinds(counts: dict[str, int]) -> str:
 
 def main(args) -> int:
     from ..cli import check_folder
-    from ..store import Store
+    from ..engine.store import FileStore
 
-    store = Store(args.store)
+    store = FileStore(args.store)
     check_folder(store.root, "--store" if args.store else "store",
                  probe=args.action == "clear" or (args.action == "verify" and args.quarantine))
     if args.action == "clear":

@@ -9,6 +9,7 @@ import json
 
 from ..api import validate
 from ..cli import schema_number
+from ..engine import solvers
 from ..outputs import OUTPUTS
 from ..validation import CASES
 
@@ -16,7 +17,7 @@ from ..validation import CASES
 def add_parser(sub) -> None:
     p = sub.add_parser("validate", help="run a reference case against its acceptance ranges")
     p.add_argument("case", help=f"reference case: {', '.join(CASES)}")
-    p.add_argument("--solver", choices=["fe", "modal"], default=None,
+    p.add_argument("--solver", choices=solvers.kinds(), default=None,
                    help="catenary solver: fe (finite elements, default) or modal (modal superposition)")
     p.add_argument("--modes", type=schema_number("solver.modes"), default=None, help="modal solver: number of modes")
     p.add_argument("--cutoff-hz", type=schema_number("solver.cutoff_hz"), default=None,

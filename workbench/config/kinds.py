@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 # what each kind of input is called, and the command that takes it ({path}: the input)
-KINDS = {
+INPUT_KINDS = {
     "study": ("a study file", "`python -m workbench run {path}` runs it (docs/STUDIES.md)"),
     "catenary": ("a catenary file", "give it as `--catenary {path}` (simulate, elasticity, stitch-calibrate) "
                                     "or as model.catenary in a study"),
@@ -59,5 +59,5 @@ def folder_kind(path: Path) -> str | None:
 
 def wrong_kind(path: str | Path, found: str, expected: str) -> str:
     """The one line: 'x.yaml is a study file, not a catenary file: `python -m workbench run x.yaml` runs it'."""
-    what, use = KINDS[found]
+    what, use = INPUT_KINDS[found]
     return f"{path} is {what}, not {expected}: {use.format(path=path)}"

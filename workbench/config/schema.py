@@ -17,7 +17,7 @@ from functools import lru_cache
 from typing import ClassVar, Literal, Optional
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_serializer, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_serializer, model_validator
 
 from .shared_inputs import columns as shared_columns   # read_columns, a large file parsed once
 
@@ -597,7 +597,19 @@ class Analysis(_Strict):
 
 
 class Solver(_Strict):
-    kind: Literal["fe", "modal"] = Field("fe", description="catenary solver")
+    kind: str = Field("fe", description="catenary solver: a registered solver kind (workbench.engine.solvers; "
+                                         "built in: fe, modal)")
+    _auto: ClassVar[bool] = False      # a study's solver also takes auto (studies/spec.py)
+
+    @field_validator("kind")
+    @classmethod
+    def _registered(cls, v: str) -> str:
+        from ..engine.solvers import kinds   # the registry (imported when a case is validated)
+
+        allowed = (("auto",) if cls._auto else ()) + kinds()
+        if v not in allowed:
+            raise ValueError(f"'{v}' is not a registered solver; allowed: {', '.join(allowed)}")
+        return v
     time_step: float = Field(1e-3, gt=1e-6, le=1e-2, description="constant integration step [s]")
     element_length: float = Field(0.5, gt=0.01, le=5.0, description="maximum wire element length [m]")
     modes: Optional[int] = Field(None, ge=1, le=20000, description="modal solver: number of modes")

@@ -7,7 +7,7 @@ from .. import outputs as _outputs
 from ..outputs import parameter_unit  # noqa: F401 (the reports' import of it)
 
 # output column -> (short label, long label, unit): read from the one catalogue, workbench/outputs.py
-OUTPUTS: dict[str, tuple[str, str, str]] = {k: tuple(o) for k, o in _outputs.OUTPUTS.items()}
+OUTPUTS: dict[str, tuple[str, str, str]] = {k: tuple(o[:3]) for k, o in _outputs.OUTPUTS.items()}
 FORCE_OUTPUTS = ["max", "stat_max", "mean", "std", "stat_min", "min"]
 
 # one colour per speed, in order of increasing speed (colour-blind safe, Okabe-Ito)

@@ -8,9 +8,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..execute import execute
 from ..config import ConfigError
-from ..store import Store
+from ..engine.execute import execute
+from ..engine.store import RunStore
 from .model import load_model
 from .spec import Study, checked
 
@@ -60,7 +60,7 @@ class Eval:
 
 class Context:
     def __init__(self, study: Study, source: str, base_dir: Path, kind_module, *,
-                 store: Store, jobs: int = 1, scheduler: str | None = None, progress: bool = True):
+                 store: RunStore, jobs: int = 1, scheduler: str | None = None, progress: bool = True):
         self.study, self.source, self.kind, self.base_dir = study, source, kind_module, base_dir
         self.model = load_model(study, source, base_dir)
         kind = study.kind
@@ -116,7 +116,8 @@ class Context:
                 except ConfigError as exc:
                     raise ConfigError(f"{source}: {exc}") from None
         self.realisations = self._realisations()   # before the plan: it counts each point's realisations
-        from .solver_plan import SolverPlan
+        from ..engine.plan import SolverPlan
+        self._planned: dict = {}   # (scenario, speed, values) -> the Case the plan costs
         self.solver_plan = SolverPlan(self)
         for name, model in [(None, self.model), *self.scenario_models.items()]:
             if model.is_simulation:
@@ -186,6 +187,9 @@ class Context:
     def runner(self):
         if self._runner is None:
             self._runner = self.model.runner()
+            if self.model.is_simulation:   # a stored run lacking one of these is computed again
+                self._runner.needs = frozenset([self.output, *self.outputs,
+                                                *(o.output for o in self.study.objectives or [] if o.output)])
         return self._runner
 
     # ------------------------------------------------------------------ evaluation
@@ -213,12 +217,22 @@ class Context:
     def point_case(self, p: Point) -> dict:
         return self.model_for(p.scenario).point_case(p.values, p.speed)
 
-    def _evaluate(self, points: list[Point], desc: str, record: bool) -> list[Eval]:
-        from .. import realisations
+    def point_jobs(self, p: Point) -> list:
+        """The jobs of a design point (one per realisation), built once, here on the client."""
+        return self.model_for(p.scenario).point_jobs(p.values, p.speed, self.runner.version)
 
-        cases = [self.point_case(p) for p in points]
-        groups = [realisations.expand(c) for c in cases]
-        flat = execute([c for g in groups for c in g], self.runner, self.store, jobs=self.jobs,
+    def planned_case(self, scenario: str | None, values: dict, speed: float):
+        """The case (validated once) of a planned run that the solver plan costs: the FE case
+        of these values (others at nominal) at ``speed``; the plan itself builds none."""
+        tag = (scenario, float(speed), tuple(sorted(values.items())))
+        if tag not in self._planned:
+            model = self.model_for(scenario)
+            self._planned[tag] = model.build({**model.base, **values}, speed, solver_kind="fe")
+        return self._planned[tag]
+
+    def _evaluate(self, points: list[Point], desc: str, record: bool) -> list[Eval]:
+        groups = [self.point_jobs(p) for p in points]
+        flat = execute([j for g in groups for j in g], self.runner, self.store, jobs=self.jobs,
                        scheduler=self.scheduler, progress=self.progress, desc=desc, oversubscribe=self.oversubscribe)
         self.session_keys.update(o.key for o in flat if not o.from_store)
         it = iter(flat)
@@ -243,7 +257,7 @@ class Context:
                     self.warned.setdefault(o.key, {"run_key": o.key, **where,
                                                    "codes": sorted({w["code"] for w in o.result["warnings"]})})
             if record:
-                self._record(p, ev, outs, values, case[0])
+                self._record(p, ev, outs, values, case[0].data)
         return evals
 
     def _eval(self, values: dict, outs: list) -> Eval:

@@ -1,8 +1,10 @@
 """A study's model: turns design points (parameter values at a speed) into canonical cases,
 and the picklable runners that evaluate those cases in workers.
 
-Two models share one interface: ``SimulationModel`` (catenary + pantograph through
-``workbench.dispatch``) and ``FunctionModel`` (an analytic test function).
+Two models share one interface: ``SimulationModel`` (catenary + pantograph on the registered
+solvers, ``workbench.engine.solvers``) and ``FunctionModel`` (an analytic test function). Each
+turns a design point into its ``jobs`` (``workbench.engine.job.Job``: one per realisation of the
+random inputs), the case validated once, here, on the client.
 """
 from __future__ import annotations
 
@@ -11,10 +13,15 @@ from typing import Any
 
 import numpy as np
 
+from .. import outputs, realisations
 from ..config import ConfigError, build_case, check_path, get_path, load_component, preset_names
-from ..config.load import COMPONENTS, field_info, resolve_files, resolve_override_files, validate, value_kind
+from ..config.load import COMPONENTS, FILE_LISTS, field_info, resolve_files, resolve_override_files, validate, value_kind
+from ..config.schema import Case, file_digest
+from ..engine import solvers
+from ..engine.job import Job
+from ..engine.store import canonical_json
 from . import functions
-from .spec import OUTPUTS, Study
+from .spec import Study
 
 
 def _plain(obj: Any) -> Any:
@@ -32,48 +39,53 @@ def _plain(obj: Any) -> Any:
 
 # --------------------------------------------------------------------------- runners
 class SimulationRunner:
+    """Runs simulation jobs (``workbench.engine.job.Job``: the validated case, as the client built
+    it) on the registered solvers (``workbench.engine.solvers``)."""
+
     batch_size = 8
     chunk_size = 1
+    batched = True
+    version = f"simulate:{solvers.SOLVER_VERSION}"
 
     def __init__(self):
-        try:
-            from .. import dispatch as simulate
-        except ImportError as exc:
-            raise ConfigError(f"model: the simulator (workbench/dispatch.py) is not available: {exc}") from None
-        self.version = f"simulate:{simulate.SOLVER_VERSION}"
-        self.batched = hasattr(simulate, "run_cases")
+        from ..engine import plugins
 
-    def run(self, case: dict, histories: bool) -> dict:
-        from .. import dispatch as simulate
-        from ..config import Case
+        self.plugins = plugins.registered_modules()   # imported again in a worker process
 
-        return _plain(simulate.run_case(Case.model_validate(case), histories=histories))
+    def __setstate__(self, state: dict) -> None:
+        from ..engine import plugins
 
-    def iter_batch(self, cases: list[dict], histories: bool, threads: int | None = None):
-        """(index, result) of each case as it is solved, so the executor stores it at once."""
-        from .. import dispatch as simulate
-        from ..config import Case
+        self.__dict__.update(state)
+        plugins.ensure(self.plugins)
 
+    def run(self, job, histories: bool) -> dict:
+        return _plain(solvers.run_case(job, histories=histories))
+
+    def iter_batch(self, jobs: list, histories: bool, threads: int | None = None):
+        """(index, result) of each job as it is solved, so the executor stores it at once."""
         if histories:
-            for i, c in enumerate(cases):
-                yield i, self.run(c, True)
+            for i, j in enumerate(jobs):
+                yield i, self.run(j, True)
             return
-        for i, r in simulate.iter_cases([Case.model_validate(c) for c in cases], workers=threads):
+        for i, r in solvers.iter_jobs(jobs, workers=threads):
             yield i, _plain(r)
 
-    def run_batch(self, cases: list[dict], histories: bool, threads: int | None = None) -> list[dict]:
-        from .. import dispatch as simulate
-        from ..config import Case
-
-        if histories:
-            return [self.run(c, True) for c in cases]
-        return [_plain(r) for r in simulate.run_cases([Case.model_validate(c) for c in cases], workers=threads)]
-
     @staticmethod
-    def group(case: dict) -> str:
-        from ..store import canonical_json
+    def group(job) -> str:
+        return canonical_json(job.data["catenary"])
 
-        return canonical_json(case["catenary"])
+    needs: frozenset = frozenset()   # the outputs the study uses (objective, outputs): set by its context
+
+    def complete(self, job, result: dict, store) -> dict | None:
+        """A stored result with the registered outputs it lacks (``workbench.outputs``): computed
+        from its stored histories; without them, None (computed again) when the study needs one,
+        else the result as stored."""
+        missing = {n for n in outputs.computed(job.case) for s in result.get("pantographs", []) if n not in s}
+        if not missing:
+            return result
+        if store.has_histories(job.key):
+            return outputs.complete_stored(result, store.histories(job.key), job.case)
+        return None if missing & self.needs else result
 
 
 class FunctionRunner:
@@ -83,7 +95,8 @@ class FunctionRunner:
         self.name = name
         self.version = f"function:{name}:{functions.get(name).version}"
 
-    def run(self, case: dict, histories: bool) -> dict:
+    def run(self, job, histories: bool) -> dict:
+        case = job.case
         return functions.evaluate(case["function"], case["inputs"], case["speed_kmh"], case["options"])
 
 
@@ -106,17 +119,21 @@ class _Model:
     def point_case(self, values: dict[str, float], speed: float) -> dict:
         return self.case({**self.base, **values}, speed)
 
+    def point_jobs(self, values: dict[str, float], speed: float, version: str) -> list[Job]:
+        """The jobs of a design point (one per realisation), each case validated once."""
+        return self.jobs({**self.base, **values}, speed, version)
+
     def nominal(self, path: str) -> float | None:
         raise NotImplementedError
 
 
 class SimulationModel(_Model):
     is_simulation = True
-    outputs = tuple(OUTPUTS)
 
     def __init__(self, study: Study, source: str, base_dir: Path):
         self.study, self.source = study, source
         self.components = {}
+        self._digests: dict[str, str] = {}   # file -> the sha256 the study first read it with
         for kind in ("catenary", "pantograph"):
             ref = getattr(study.model, kind)
             if isinstance(ref, str) and ref not in preset_names(kind) and (base_dir / ref).exists():
@@ -127,12 +144,14 @@ class SimulationModel(_Model):
                 raise ConfigError(f"{source}: model.{kind}: {exc}") from None
             if isinstance(ref, dict):     # inline: its errors name the study file and model.<kind>.<field>
                 resolve_files(kind, self.components[kind], base_dir)   # its files: beside the study file
+            self._pin_items(self.components[kind].get(FILE_LISTS[kind][0]))
+            if isinstance(ref, dict):
                 validate(COMPONENTS[kind], self.components[kind], source, f"model.{kind}.")
             elif not src.startswith("preset"):
                 validate(COMPONENTS[kind], self.components[kind], f"{source}: model.{kind}: {src}", f"{kind}.")
         self.extra = {k: getattr(study, k).model_dump(mode="json")
                       for k in ("solver", "analysis", "contact") if getattr(study, k) is not None}
-        self.extra.setdefault("solver", {"kind": "auto"})   # the studies' default (studies/solver_plan.py)
+        self.extra.setdefault("solver", {"kind": "auto"})   # the studies' default (engine/plan.py)
         # the solver of a design point under solver.kind auto: set by the study's SolverPlan
         # (values -> "fe" | "modal"); until then (the checks below) FE
         self.solver_kind = None
@@ -141,13 +160,13 @@ class SimulationModel(_Model):
                 check_path(path)
             except ConfigError as exc:
                 raise ConfigError(f"{source}: model.overrides: {exc}") from None
-        self.overrides = resolve_override_files(study.model.overrides, base_dir)
-        self._digests: dict[str, str] = {}   # file -> the sha256 the study first read it with
+        self.overrides = self._pin_overrides(resolve_override_files(study.model.overrides, base_dir))
         if not study.speeds_kmh:
             raise ConfigError(f"{source}: speeds_kmh: give at least one speed for a simulation study")
         # the model as given (overrides, no parameter nominal): which sections it has
         self._given = self.case({}, study.speeds_kmh[0],
                                 source=f"{source}: model.overrides" if study.model.overrides else source)
+        self.outputs = outputs.names_for(self._given)   # the registered outputs its runs have
         super().__init__(study, source)
         self._nominal = self.point_case({}, study.speeds_kmh[0])
         for i, p in enumerate(study.parameters):   # bounds inside the schema's ranges
@@ -210,22 +229,53 @@ class SimulationModel(_Model):
 
     def case(self, values: dict[str, float], speed: float, source: str | None = None,
              solver_kind: str | None = None) -> dict:
-        return self._pin(self.build(values, speed, source, solver_kind).model_dump(mode="json"))
+        return self.build(values, speed, source, solver_kind).model_dump(mode="json")
 
-    def _pin(self, node: Any) -> Any:
-        """Every file input (a profile, a base-motion history) of every case keyed on the content
-        the study read first: a file edited mid-study makes the runs that read it fail
-        (``InputChanged``), instead of later design points being computed from other data
-        (docs/STUDIES.md, "File inputs pinned by content")."""
-        if isinstance(node, dict):
-            if isinstance(node.get("file"), str) and isinstance(node.get("digest"), str):
-                node["digest"] = self._digests.setdefault(node["file"], node["digest"])
-            for v in node.values():
-                self._pin(v)
-        elif isinstance(node, list):
-            for v in node:
-                self._pin(v)
-        return node
+    def jobs(self, values: dict[str, float], speed: float, version: str) -> list[Job]:
+        """The jobs of these values at ``speed``: the case built and validated once, dumped once
+        (its store key's dict), one job per realisation of its random inputs."""
+        case = self.build(values, speed)
+        data = case.model_dump(mode="json")
+        cases = realisations.expand(data)
+        if len(cases) == 1:       # the case itself (``operation.realisations`` 1 leaves the dump)
+            return [Job.of(case, version, cases[0])]
+        # each realisation is a case of its own (its seeds): validated once, here
+        return [Job.of(Case.model_validate(c), version, c) for c in cases]
+
+    # Every file input (a profile, a base-motion history) of every case is keyed on the content
+    # the study read first: its sha256 is taken once, here, and given with the file to every
+    # case built (``read_columns`` checks it where the file is read): a file edited mid-study
+    # makes the runs that read it fail (``InputChanged``), instead of later design points being
+    # computed from other data (docs/STUDIES.md, "File inputs pinned by content").
+    def _digest(self, path: str) -> str | None:
+        if path not in self._digests:
+            try:
+                self._digests[path] = file_digest(path)
+            except ValueError:
+                return None       # unreadable: the validation names the field and the file
+        return self._digests[path]
+
+    def _pin_items(self, items) -> None:
+        for item in items if isinstance(items, list) else ():
+            if isinstance(item, dict) and isinstance(item.get("file"), str) and item["file"].strip() \
+                    and not item.get("digest"):
+                d = self._digest(item["file"])
+                if d is not None:
+                    item["digest"] = d
+
+    def _pin_overrides(self, overrides: dict) -> dict:
+        out = {}
+        for path, value in overrides.items():
+            kind, _, rest = path.partition(".")
+            if rest in FILE_LISTS.get(kind, ()) and isinstance(value, list):
+                self._pin_items(value)
+            out[path] = value
+            if path.endswith(".file") and isinstance(value, str) and value.strip() \
+                    and path[:-len("file")] + "digest" not in overrides:
+                d = self._digest(value)
+                if d is not None:
+                    out[path[:-len("file")] + "digest"] = d
+        return out
 
     def nominal(self, path: str) -> float | None:
         try:
@@ -262,6 +312,9 @@ class FunctionModel(_Model):
         inputs = {k: float(v[2]) for k, v in self.domain.items()}
         inputs.update({k: float(v) for k, v in values.items()})
         return {"function": self.fn.name, "options": self.options, "inputs": inputs, "speed_kmh": float(speed)}
+
+    def jobs(self, values: dict[str, float], speed: float, version: str) -> list[Job]:
+        return [Job.of(self.case(values, speed), version)]
 
     def nominal(self, path: str) -> float | None:
         return self.base.get(path, self.domain[path][2])

@@ -14,14 +14,13 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from ..execute import execute
 from ..config import ConfigError
-from ..store import Store, atomic_write, canonical_json, run_key
+from ..engine.execute import execute
+from ..engine.store import FileStore, atomic_write, canonical_json
 from . import KINDS, kind_module
 from .context import Context, Point
 from .spec import Study, checked, read_study
 from .steps import speed_label
-from ..realisations import expand
 
 PACKAGES = ("numpy", "scipy", "pandas", "pydantic", "SALib", "pymoo", "scikit-learn", "joblib", "dask", "distributed",
             "numba")
@@ -67,7 +66,7 @@ def prepare(study, *, jobs: int | None = None, scheduler: str | None = None,
     if study.name is not None and (not study.name or "/" in study.name or study.name.startswith(".")):
         raise ConfigError(f"{path}: name: '{study.name}' must be a plain folder name")
     ctx = Context(study, path, base, kind_module(study.kind),
-                  store=Store(store or study.execution.store), jobs=jobs or study.execution.jobs,
+                  store=FileStore(store or study.execution.store), jobs=jobs or study.execution.jobs,
                   scheduler=scheduler or study.execution.scheduler, progress=progress)
     ctx.text = text
     ctx.name = study.name or stem
@@ -137,8 +136,7 @@ def describe(ctx: Context) -> str:
                          f"up at most {DRY_RUN_LOOKUP_MAX} runs; the study looks up each as it goes){calib}")
         else:
             pts = ctx.kind.plan(ctx)
-            keys = {run_key(c, ctx.runner.version) for p in pts
-                    for c in expand(ctx.model.point_case(p.values, p.speed))}
+            keys = {j.key for p in pts for j in ctx.model.point_jobs(p.values, p.speed, ctx.runner.version)}
             have = sum(ctx.store.get_valid(k) is not None for k in keys)   # failed runs are recomputed
             lines.append(f"{len(pts)} runs planned{each} ({len(keys)} distinct), {have} already in the store "
                          f"{ctx.store.root}{calib}")
@@ -267,7 +265,7 @@ def planned_runs(ctx: Context) -> int:
 
 def run_study(ctx: Context, results_root: str | Path = "results") -> dict:
     """Run the study and write ``results/<study>/``; however it ends, the stale claims and
-    marks that killed studies left in the store are removed (``Store.sweep``)."""
+    marks that killed studies left in the store are removed (``RunStore.sweep``)."""
     try:
         return _run_study(ctx, results_root)
     finally:
@@ -334,7 +332,7 @@ def _nominal_with_histories(ctx: Context) -> None:
     calibration (the nominal's calibrated uplift is only known once it has been calibrated)."""
     if not ctx.model.is_simulation or ctx.calibration is not None:
         return
-    cases = [expand(ctx.model.point_case({}, v))[0] for v in ctx.speeds]
+    cases = [ctx.model.point_jobs({}, v, ctx.runner.version)[0] for v in ctx.speeds]
     outs = execute(cases, ctx.runner, ctx.store, jobs=ctx.jobs, scheduler=ctx.scheduler, histories=True,
                    oversubscribe=ctx.oversubscribe, progress=ctx.progress, desc="nominal")
     ctx.session_keys.update(o.key for o in outs if not o.from_store)   # computed by this study
@@ -361,7 +359,7 @@ def _write(folder: Path, ctx: Context, res: dict, summary: dict, nominal) -> Non
         import numpy as np
 
         # the histories of realisation 0 (the run the model names)
-        cases = [expand(ctx.model.point_case(ev.values, v))[0] for v, ev in zip(ctx.speeds, nominal)]
+        cases = [ctx.model.point_jobs(ev.values, v, ctx.runner.version)[0] for v, ev in zip(ctx.speeds, nominal)]
         outs = execute(cases, ctx.runner, ctx.store, jobs=ctx.jobs, scheduler=ctx.scheduler, histories=True,
                        oversubscribe=ctx.oversubscribe, progress=ctx.progress, desc="nominal histories")
         for v, o in zip(ctx.speeds, outs):
@@ -425,7 +423,7 @@ def _write_optimum_histories(folder: Path, ctx: Context, result: dict) -> None:
     if not designs:
         return
     speeds = sorted(designs)
-    cases = [expand(ctx.model.point_case(designs[v], v))[0] for v in speeds]
+    cases = [ctx.model.point_jobs(designs[v], v, ctx.runner.version)[0] for v in speeds]
     outs = execute(cases, ctx.runner, ctx.store, jobs=ctx.jobs, scheduler=ctx.scheduler, histories=True,
                    oversubscribe=ctx.oversubscribe, progress=ctx.progress, desc="optimum histories")
     for v, o in zip(speeds, outs):

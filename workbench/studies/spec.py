@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any, Literal, Optional, Union
+from typing import Any, ClassVar, Literal, Optional, Union
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
@@ -144,9 +144,10 @@ class Calibration(_Strict):
 
 class StudySolver(Solver):
     """A study's solver: as a case's, plus ``auto`` (the default), which picks FE or modal for
-    the whole study from the cost of all its runs (workbench/studies/solver_plan.py)."""
+    the whole study from the cost of all its runs (workbench/engine/plan.py)."""
 
-    kind: Literal["auto", "fe", "modal"] = Field(
+    _auto: ClassVar[bool] = True       # auto, or a registered solver kind (workbench/config/schema.py)
+    kind: str = Field(
         "auto", description="catenary solver; auto = one for the whole study: modal where its catenaries' runs pay "
                             "for their modal analyses, FE elsewhere (docs/PERFORMANCE.md)")
 

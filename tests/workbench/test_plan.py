@@ -1,6 +1,6 @@
 """``solver: {kind: auto}``: one solver for the whole study, chosen from the cost of all its
 runs over all its catenaries; what counts as a catenary, the cost model behind the choice, and
-what the results say about it (workbench/studies/solver_plan.py)."""
+what the results say about it (workbench/engine/plan.py)."""
 from __future__ import annotations
 
 import math
@@ -11,9 +11,9 @@ import yaml
 
 from studies_util import run, runs_table, write_study
 from workbench.config import build_case
-from workbench.store import run_key
+from workbench.engine.store import run_key
 from workbench.studies.pipeline import describe, prepare
-from workbench.studies.solver_plan import estimate, structural, weyl_modes
+from workbench.engine.plan import estimate, structural, weyl_modes
 from solvers.params import CatenaryParams, StitchParams, WireParams
 
 SMALL = {"model": {"catenary": "en50318-2002", "pantograph": "en50318-2002",
@@ -306,7 +306,7 @@ def test_issue_oat_on_one_solver(tmp_path):
 def test_a_basis_in_the_mode_cache_costs_no_analysis(tmp_path, monkeypatch):
     """Issue 23 item 4: the plan counts a catenary whose modes are already in the mode cache
     as free of analysis, so a few runs that chose FE cold choose modal once the modes are there."""
-    from workbench import dispatch
+    from workbench.engine import solvers
 
     monkeypatch.setenv("WORKBENCH_MODE_CACHE", str(tmp_path / "modes"))
     study = {**SMALL, "kind": "oat", "parameters": [{"path": "pantograph.head.mass"}]}
@@ -318,9 +318,9 @@ def test_a_basis_in_the_mode_cache_costs_no_analysis(tmp_path, monkeypatch):
 
     model = cold.model
     case = model.build(dict(model.base), 250, solver_kind="modal")
-    assert dispatch.modes_pending(case)
-    dispatch.run_case(case)                             # puts the basis in the mode cache
-    assert dispatch.modes_cached(case) and not dispatch.modes_pending(case)
+    assert solvers.modes_pending(case)
+    solvers.run_case(case)                             # puts the basis in the mode cache
+    assert solvers.modes_cached(case) and not solvers.modes_pending(case)
 
     warm = prepare(path, store=tmp_path / "store", progress=False)
     assert warm.solver_plan.choice.solver == "modal"    # the runs alone: modal is the cheaper

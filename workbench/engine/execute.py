@@ -1,9 +1,9 @@
-"""Run cases through the store: in this process, local processes (joblib) or Dask.
+"""Run jobs through the store: in this process, local processes (joblib) or Dask.
 
-``execute(cases, runner, store, ...)`` looks every case up in the store by its key, runs
-only the missing ones (each distinct case once) and stores each result as it finishes, so
+``execute(jobs, runner, store, ...)`` looks every job (``workbench.engine.job.Job``, built once
+on the client) up in the store by its key, runs only the missing ones (each distinct job once) and stores each result as it finishes, so
 a killed study loses only the runs in flight.  The order of the returned outcomes is the
-order of ``cases`` whatever the backend, so local, joblib and Dask runs give the same answers.
+order of ``jobs`` whatever the backend, so local, joblib and Dask runs give the same answers.
 
 Where results are written.  In this process and in joblib workers (local processes, one
 filesystem) the worker writes each record to the store itself the moment the run (or the
@@ -12,10 +12,16 @@ client's filesystem, so they only return results; the client stores each chunk a
 arrives.
 
 Claims.  Before computing a run this process claims its key in the store
-(``Store.claim``); a run claimed by another live process (a second study on the same store)
+(``RunStore.claim``); a run claimed by another live process (a second study on the same store)
 is not computed here: its record is awaited (polled) and served from the store.  A claim of
-a dead process (or one not refreshed for ``Store.claim_timeout_s``) is taken over.  Claims
+a dead process (or one not refreshed for ``claim_timeout_s``) is taken over.  Claims
 are refreshed by a heartbeat thread and released when the run is stored or given up.
+
+Outputs registered later.  A runner may have ``complete(job, stored result, store) -> result |
+None``: a stored record that lacks an output registered since it was written is completed there
+(``SimulationRunner``: computed from the stored histories, ``workbench.outputs.complete_stored``),
+or None, when the study needs that output and it cannot be computed: then the run is computed
+again and stored with it (the same key: outputs are not in the key).
 
 Failed runs.  A run whose runner raises an ``Exception``, or whose result has a non-finite
 number in a pantograph statistic (a function model's outputs included), or whose worker
@@ -32,14 +38,13 @@ limit them); one worker is this process.  Each pool worker ends when its parent 
 in between (``_Cluster``): no worker for ``LOST_WORKERS_GRACE_S`` or a lost scheduler is a
 one-line ConfigError, distributed's own log kept quiet; what arrived is stored.
 
-A *runner* is a picklable object with ``version`` (goes into the key), ``run(case,
-histories) -> result`` and, optionally, ``batched = True`` with ``run_batch(cases,
-histories, threads) -> [result]``, ``group(case) -> hashable`` and ``batch_size`` (cases of
-one group, e.g. one catenary, are solved together, ``batch_size`` at a time) -- this is
-where a batched simulator plugs in; the results of one batch reach the store together when
-``run_batch`` returns, or each as it finishes if the runner has ``iter_batch(cases,
-histories, threads)`` yielding ``(index, result)``.  Cheap runners set ``chunk_size`` so that many cases travel to a worker
-in one task (each is still stored as it finishes, except on Dask).
+A *runner* is a picklable object with ``version`` (goes into the key: a job's ``version``),
+``run(job, histories) -> result`` and, optionally, ``batched = True`` with ``iter_batch(jobs,
+histories, threads)`` yielding ``(index, result)`` as each finishes, ``group(job) -> hashable``
+and ``batch_size`` (jobs of one group, e.g. one catenary, are solved together, ``batch_size``
+at a time) -- this is where a batched simulator plugs in.  Cheap runners set ``chunk_size`` so
+that many jobs travel to a worker in one task (each is still stored as it finishes, except on
+Dask).  The runner gets the job as the client built it: it neither validates nor serialises it.
 """
 from __future__ import annotations
 
@@ -56,9 +61,10 @@ from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass
 from typing import Any, Iterable, Iterator
 
-from .config import ConfigError
-from .progress import Progress
-from .store import Store, run_key
+from ..config import ConfigError
+from ..progress import Progress
+from .job import Job
+from .store import RunStore
 
 POLL_S = 0.25                # how often a run claimed by another study is looked for
 DASK_CONNECT_TIMEOUT_S = 10  # an unreachable scheduler is reported after this long
@@ -98,7 +104,7 @@ def _strip(result: dict) -> dict:
 
 
 # ---------------------------------------------------------------------------- worker side
-def _finish(runner, store: Store | None, key: str, case: dict, result, error: str | None):
+def _finish(store: RunStore | None, key: str, job: Job, result, error: str | None):
     """(key, result | None, error | None, stored): written to ``store`` when one is given."""
     if error is None:
         error = invalid(result)
@@ -107,29 +113,17 @@ def _finish(runner, store: Store | None, key: str, case: dict, result, error: st
         try:
             if error is None:
                 try:
-                    store.put(key, case, runner.version, result)
+                    store.put(key, job.data, job.version, result)
                 except (TypeError, ValueError) as exc:     # not JSON-able, histories not arrays
                     error = f"result cannot be stored: {one_line(exc)}"
             if error is not None:
-                store.put_failed(key, case, runner.version, error)
+                store.put_failed(key, job.data, job.version, error)
             stored = True
         except OSError:
             pass     # the client stores it
     if error is not None:
         return key, None, error, stored
     return key, (_strip(result) if stored else result), None, stored
-
-
-def _batch_results(runner, cases, histories, threads) -> Iterator[tuple[int, dict]]:
-    """(index, result) of a batch: as each finishes if the runner streams (``iter_batch``,
-    same arguments, yielding (index, result)), else all when ``run_batch`` returns."""
-    if hasattr(runner, "iter_batch"):
-        yield from runner.iter_batch(cases, histories, threads)
-        return
-    results = runner.run_batch(cases, histories, threads)
-    if len(results) != len(cases):
-        raise RuntimeError(f"run_batch returned {len(results)} results for {len(cases)} cases")
-    yield from enumerate(results)
 
 
 def _run_items(runner, items, histories, threads, store, marks=False) -> Iterator[tuple]:
@@ -141,11 +135,11 @@ def _run_items(runner, items, histories, threads, store, marks=False) -> Iterato
         mark("batch")
         done: set[int] = set()
         try:
-            for i, r in _batch_results(runner, [c for _, c in items], histories, threads):
+            for i, r in runner.iter_batch([c for _, c in items], histories, threads):
                 if i in done or not 0 <= i < len(items):
                     raise RuntimeError(f"batch result for case {i} twice or out of range")
                 done.add(i)
-                yield _finish(runner, store, items[i][0], items[i][1], r, None)
+                yield _finish(store, items[i][0], items[i][1], r, None)
         except Exception:
             pass                  # find the bad case(s): the rest one by one below
         items = [kc for i, kc in enumerate(items) if i not in done]
@@ -155,12 +149,12 @@ def _run_items(runner, items, histories, threads, store, marks=False) -> Iterato
             r, err = runner.run(c, histories), None
         except Exception as exc:
             r, err = None, one_line(exc)
-        yield _finish(runner, store, k, c, r, err)
+        yield _finish(store, k, c, r, err)
     mark("done")
 
 
-def _work(runner, items: list[tuple[str, dict]], histories: bool, threads: int | None = None,
-          store: Store | None = None, marks: bool = False) -> list[tuple]:
+def _work(runner, items: list[tuple[str, Job]], histories: bool, threads: int | None = None,
+          store: RunStore | None = None, marks: bool = False) -> list[tuple]:
     """Run one chunk; ``threads``: how many threads a batched runner may use (1 in a worker of
     a process pool, whose siblings already fill the cores; None: its own choice); ``store``:
     write each record as it finishes (None: the client does); ``marks``: note progress (a
@@ -228,8 +222,8 @@ def pool_workers(jobs: int, chunks: int, oversubscribe: bool = False) -> int:
 
 
 # ---------------------------------------------------------------------------- backends
-def _chunks(todo: dict[str, dict], runner, size: int) -> list[list[tuple[str, dict]]]:
-    groups: dict[Any, list[tuple[str, dict]]] = {}
+def _chunks(todo: dict[str, Job], runner, size: int) -> list[list[tuple[str, Job]]]:
+    groups: dict[Any, list[tuple[str, Job]]] = {}
     for k, c in todo.items():
         g = runner.group(c) if hasattr(runner, "group") else None
         groups.setdefault(g, []).append((k, c))
@@ -444,7 +438,7 @@ def _dask(chunks, runner, histories, address) -> Iterator:
 class _Claims:
     """The keys this call holds, refreshed by a heartbeat thread, all released on exit."""
 
-    def __init__(self, store: Store):
+    def __init__(self, store: RunStore):
         self.store, self.keys, self._stop = store, set(), threading.Event()
         self._lock = threading.Lock()
         self._thread = threading.Thread(target=self._beat, daemon=True)
@@ -479,32 +473,39 @@ class _Claims:
 
 
 # ---------------------------------------------------------------------------- execute
-def execute(cases: Iterable[dict], runner, store: Store, *, jobs: int = 1, scheduler: str | None = None,
+def execute(runs: Iterable[Job], runner, store: RunStore, *, jobs: int = 1, scheduler: str | None = None,
             histories: bool = False, progress: bool | Progress = True, desc: str = "runs",
             oversubscribe: bool = False) -> list[Outcome]:
-    """Outcomes of ``cases`` in their order; ``progress``: a bar of this call's runs (True), none
+    """Outcomes of the jobs ``runs`` (or plain case dicts) in their order; ``progress``: a bar of this call's runs (True), none
     (False), or the study's ``Progress`` that this call advances.  ``jobs`` > 1: a process pool of
     ``pool_workers(jobs, tasks, oversubscribe)`` workers (at most one per core unless
     ``oversubscribe``; one worker: this process)."""
     if scheduler:
         check_scheduler(scheduler)
-    cases = list(cases)
-    keys = [run_key(c, runner.version) for c in cases]
+    # a plain case dict (a test function's, a runner of one's own) is its own job's case
+    cases = [j if isinstance(j, Job) else Job.of(j, runner.version) for j in runs]
+    keys = [j.key for j in cases]
     results: dict[str, dict] = {}
     errors: dict[str, str] = {}
     hits: set[str] = set()
     lock = threading.Lock()   # joblib may pull chunks (and so claim) from its dispatch thread
 
+    by_key = dict(zip(keys, cases))
+    complete = getattr(runner, "complete", None)
+
     def hit(k: str) -> bool:
         rec = store.get_valid(k)
         if rec is not None and (not histories or store.has_histories(k)):
+            res = rec["result"] if complete is None else complete(by_key[k], rec["result"], store)
+            if res is None:        # it lacks an output the study needs: computed again
+                return False
             with lock:
-                results[k] = rec["result"]
+                results[k] = res
                 hits.add(k)
             return True
         return False
 
-    todo = {k: c for k, c in dict(zip(keys, cases)).items() if not hit(k)}
+    todo = {k: c for k, c in by_key.items() if not hit(k)}
     if isinstance(progress, Progress):   # the study's one bar: this batch's store hits shorten it
         progress.planned(len(todo) + len(hits), len(todo))
     if not todo:
@@ -543,11 +544,11 @@ def execute(cases: Iterable[dict], runner, store: Store, *, jobs: int = 1, sched
                 if not stored:
                     if err is None:
                         try:
-                            store.put(k, todo[k], runner.version, res)
+                            store.put(k, todo[k].data, todo[k].version, res)
                         except (TypeError, ValueError) as exc:
                             err = f"result cannot be stored: {one_line(exc)}"
                     if err is not None:
-                        store.put_failed(k, todo[k], runner.version, err)
+                        store.put_failed(k, todo[k].data, todo[k].version, err)
                 if err is None:
                     results[k] = _strip(res)
                 else:

@@ -1,4 +1,11 @@
-"""Content-addressed run store.
+"""The run store: a small protocol (``RunStore``) and its file implementation (``FileStore``).
+
+``RunStore`` is what the executor (``workbench.engine.execute``) and the studies need of a store,
+after Optuna's storages: ``get`` / ``get_valid`` a record by key, ``put`` / ``put_failed`` one,
+``claim`` / ``release`` a key while computing it, ``keys`` (list) the stored runs, ``verify`` the
+whole store. A networked store (a database, an object store) is one class with these methods.
+
+Content-addressed file store.
 
 A run's key is the SHA-256 of its full canonical case JSON (every model, solver and
 analysis field, sorted keys) plus the version of the code that computes it, so a changed
@@ -19,7 +26,7 @@ of the case and version it holds (``key``: another run's record in its place); i
 are damaged when their file does not match ``histories_sha256`` or cannot be loaded
 (``histories``).  A damaged record counts as missing: it is moved aside to
 ``quarantine/<kind>/`` (kept for diagnosis; left in place if the store is read-only, and then
-replaced when the run is stored), counted in ``Store.damaged`` (a study reports "N damaged
+replaced when the run is stored), counted in ``FileStore.damaged`` (a study reports "N damaged
 records recomputed") and the run is computed again.  Records written before checksums existed
 have none: their shape and key are checked, not their content, so an existing store is served
 as it is, not recomputed.  ``verify`` checks a whole store (``store verify``).
@@ -56,7 +63,7 @@ import time
 import uuid
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -149,7 +156,7 @@ def _finite(v: Any) -> bool:
 def check_record(key: str, rec: Any, raw: bytes | None = None) -> str | None:
     """Why the record read (as ``raw`` bytes) from ``runs/../<key>.json`` is damaged (a
     ``DAMAGE_KINDS`` name), or None.  A record with a valid checksum was checked against its
-    case's key when it was written (``Store._record``); one without (written before checksums
+    case's key when it was written (``FileStore._record``); one without (written before checksums
     existed) is checked for shape, and its key against its case and version."""
     if not isinstance(rec, dict) or not all(isinstance(rec.get(f), t) for f, t in
                                             (("key", str), ("version", str), ("case", dict), ("result", dict))):
@@ -191,7 +198,62 @@ def record_ok(rec: dict | None) -> bool:
     return rec is not None and rec.get("status", "ok") == "ok"
 
 
-class Store:
+@runtime_checkable
+class RunStore(Protocol):
+    """What the engine needs of a run store (``FileStore`` is the one implementation)."""
+
+    root: Any
+    claim_timeout_s: float
+    heartbeat_s: float
+
+    def get(self, key: str) -> dict | None:
+        """The record {key, version, case, result, status[, error], ...} or None."""
+
+    def get_valid(self, key: str) -> dict | None:
+        """The record if it holds a valid (ok) result, else None."""
+
+    def put(self, key: str, case: dict, version: str, result: dict) -> None:
+        """Store a run's result (``result["histories"]``, if any, kept beside it)."""
+
+    def put_failed(self, key: str, case: dict, version: str, error: str) -> None:
+        """Keep a failed run for diagnosis; never served as a result."""
+
+    def has_histories(self, key: str, rec: dict | None = None) -> bool: ...
+
+    def histories(self, key: str) -> dict: ...
+
+    def claim(self, key: str) -> bool:
+        """Claim ``key`` for this process: True if it is ours now, False if a live process holds it."""
+
+    def release(self, key: str) -> None:
+        """Give up this process's claim on ``key``."""
+
+    def keys(self) -> list[str]:
+        """The keys of the stored runs (list)."""
+
+    def verify(self, quarantine: bool = False) -> dict:
+        """Check every record: {records, intact, failed, histories, damaged, files, ...}."""
+
+    # the claims' housekeeping the executor does: a claim's state, a stale claim dropped, the
+    # heartbeat; a pool worker's mark of the run of its chunk it is at; what a study found
+    def claim_state(self, key: str) -> dict | None: ...
+
+    def drop_stale_claim(self, key: str, state: dict) -> None: ...
+
+    def refresh_claims(self, keys) -> None: ...
+
+    def mark(self, chunk_id: str, text: str) -> None: ...
+
+    def read_mark(self, chunk_id: str) -> str | None: ...
+
+    def drop_mark(self, chunk_id: str) -> None: ...
+
+    def damage_summary(self) -> dict: ...
+
+    def sweep(self) -> dict: ...
+
+
+class FileStore:
     claim_timeout_s = 600.0   # a claim not refreshed for this long is stale (any host)
     heartbeat_s = 30.0        # how often a process refreshes the claims it holds
 
@@ -505,6 +567,10 @@ class Store:
     def _records(self) -> list[Path]:
         return [p for p in (self.root / "runs").glob("*/*.json") if not p.name.startswith(".tmp-")]
 
+    def keys(self) -> list[str]:
+        """The keys of the stored run records (intact or not: ``get`` judges each)."""
+        return sorted(p.stem for p in self._records())
+
     def info(self) -> dict:
         """Counts of the store's records (damaged ones by kind, never an error), histories,
         bytes, versions and claims; reads only."""
@@ -542,7 +608,7 @@ class Store:
         {root, records, intact, failed, histories, damaged: {kind: n}, files: [damaged paths],
         quarantined}; a record whose histories are damaged is intact (its statistics are served);
         ``quarantine``: also move the damaged ones aside (a study would do it when it needs them)."""
-        checker = Store(self.root, repair=quarantine)
+        checker = FileStore(self.root, repair=quarantine)
         damaged: dict[str, int] = {}
         files, records, intact, failed, hist = [], 0, 0, 0, 0
         for p in self._records():

@@ -42,7 +42,12 @@ planned kind (oat, local, morris, sobol) will run, or, for the iterative kinds (
 recommend, pareto), the GA budget, each design a catenary of its own (with its speeds' runs)
 when a structural parameter varies; each planned run counts once per realisation
 (``operation.realisations``: same catenary, another line or car-body motion). A catenary whose
-basis (or prepared run) is already in the mode cache costs no analysis (``dispatch.modes_cached``).
+basis (or prepared run) is already in the mode cache costs no analysis (``engine.solvers.modes_cached``).
+
+The plan costs the cases the study hands it: each planned run's case is built once, by the
+context (``Context.planned_case``), and the plan never builds a design itself. The candidates
+are the registered solvers with ``auto`` (workbench/engine/solvers.py: FE and modal); a solver
+registered with ``auto`` beyond them is costed by its ``estimate(case, runs)``.
 Not seen by the plan: which designs of an iterative kind that varies the catenary are cached
 (each design a catenary not known in advance) and the calibration's extra runs on a design
 (counted once). A run's store key is that of the solver chosen, so an auto study shares runs
@@ -55,7 +60,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..store import canonical_json
+from .store import canonical_json
 
 # Cost constants [s], measured by ``python -m bench.solver_plan`` on the 2-core development
 # machine (2026-12-16, idle): EN 50318:2002 (h 0.5 m, band 5) and the Datong-Xi'an-like line
@@ -66,7 +71,6 @@ FE_S_PER_DOF_BAND_STEP_GENERAL = 3.1e-9
 ANALYSIS_S_PER_DOF_MODE = 3.6e-7
 MODAL_S_PER_MODE_STEP = 1.2e-8
 
-KINDS = ("auto", "fe", "modal")
 SHOWN_GROUPS = 50     # summary.json lists the catenaries one by one up to this many
 RIGID_REASON = "a rigid catenary (conductor rail) is solved by modal superposition only"
 
@@ -189,6 +193,7 @@ class Group:
     rigid: bool = False
     estimate: Estimate | None = None
     runs: int = 0                     # runs asked for on it (store hits included)
+    extra: dict = field(default_factory=dict)   # cost [s] on each extra auto candidate (by name)
 
     @property
     def speeds(self) -> list[float]:
@@ -246,6 +251,13 @@ class Choice:
                 "modal_analysis_s": round(self.analysis_s, 2), "modal_runs_s": round(self.modal_runs_s, 2)}
 
 
+def _extra_candidates() -> list:
+    """The registered ``auto`` solvers beyond FE and modal (whose costs the Estimate holds)."""
+    from .solvers import SOLVERS
+
+    return [s for s in SOLVERS.values() if s.auto and s.kind not in ("fe", "modal")]
+
+
 def _shown(key: tuple) -> dict[str, float]:
     """The parameters of a group key as a reader wants them (6 significant digits)."""
     return {k: float(f"{v:.6g}") for k, v in key[1]}
@@ -280,8 +292,7 @@ class SolverPlan:
         irregularity, the solver fields that change the basis): scenarios on one catenary
         share it."""
         if scenario not in self._bases:
-            model = self.ctx.model_for(scenario)
-            case = model.case(model.base, self.ctx.speeds[0], solver_kind="fe")
+            case = self.ctx.planned_case(scenario, {}, self.ctx.speeds[0]).model_dump(mode="json")
             cat = {k: v for k, v in case["catenary"].items() if f"catenary.{k}" not in NOT_STRUCTURAL}
             sol = {k: v for k, v in case["solver"].items() if f"solver.{k}" in STRUCTURAL_SOLVER}
             self._bases[scenario] = canonical_json({"catenary": cat, "solver": sol})
@@ -328,27 +339,29 @@ class SolverPlan:
         return self._groups
 
     def _estimate(self, g: Group) -> None:
+        """The group's cost from the cases of its planned runs (built once by the context)."""
+        from .solvers import modes_cached
+
         steps, memo, first = [], {}, None
         for sc, v, values in g.planned:
             timing = tuple(sorted((k, x) for k, x in values.items() if not structural(k)
                                   and k.split(".")[0] in ("solver", "analysis")))
             tag = (sc, v, timing)
             if tag not in memo:
-                model = self.ctx.model_for(sc)
-                case = model.build({**model.base, **values}, v, solver_kind="fe")
+                case = self.ctx.planned_case(sc, values, v)
                 if case.catenary.kind == "rigid":
                     g.rigid = True
                     return
-                first = first or (case, model, values, v)
+                first = first or case
                 memo[tag] = steps_of(case)
             steps.append(memo[tag])
-        case, model, values, v = first
-        g.estimate = estimate(case, steps)
-        if g.count == 1:   # one named catenary: its modes may be in the mode cache already
-            from ..dispatch import modes_cached
-
-            if modes_cached(model.build({**model.base, **values}, v, solver_kind="modal")):
-                g.estimate = dataclasses.replace(g.estimate, modes_cached=True)
+        g.estimate = estimate(first, steps)
+        # one named catenary: its modes may be in the mode cache already (the cache's keys hold
+        # no solver.kind: the planned case tells as the modal one would)
+        if g.count == 1 and modes_cached(first):
+            g.estimate = dataclasses.replace(g.estimate, modes_cached=True)
+        for s in _extra_candidates():
+            g.extra[s.name] = s.estimate(first, steps)
 
     @property
     def choice(self) -> Choice:
@@ -374,6 +387,13 @@ class SolverPlan:
             c.solver, c.why = "modal", f"{modal} < FE ~{c.fe_s:.1f} s"
         else:
             c.solver, c.why = "fe", f"FE ~{c.fe_s:.1f} s <= {modal}"
+        if not any(g.rigid for g in gs):
+            best = c.fe_s if c.solver == "fe" else c.analysis_s + c.modal_runs_s
+            for s in _extra_candidates():
+                total = sum(g.count * g.extra[s.name] for g in gs if g.estimate is not None)
+                if total < best:
+                    best, c.solver = total, s.kind
+                    c.why = f"{s.name} ~{total:.1f} s < FE ~{c.fe_s:.1f} s and {modal}"
         self._choice = c
         return c
 
