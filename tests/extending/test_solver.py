@@ -57,10 +57,10 @@ def test_the_registry_offers_it_everywhere(half_step, capsys):
     assert solvers.for_case(case) is half_step
     with pytest.raises(ConfigError, match="not a registered solver; allowed: fe, modal, fe-half-step"):
         build_case(LINE, "en50318-2002", 150.0, overrides={"solver.kind": "fe-quarter-step"})
-    with pytest.raises(SystemExit):    # the command line's --solver choices come from the registry
-        cli.main(["simulate", "--catenary", "en50318-2002", "--pantograph", "en50318-2002", "--speed", "250",
-                  "--solver", "fe-quarter-step"])
-    assert "fe-half-step" in capsys.readouterr().err
+    # the command line's --solver choices come from the registry: a bad one is exit 2, naming them
+    assert cli.main(["simulate", "--catenary", "en50318-2002", "--pantograph", "en50318-2002", "--speed", "250",
+                     "--solver", "fe-quarter-step"]) == 2
+    assert "(choose from 'fe', 'modal', 'fe-half-step')" in capsys.readouterr().err
 
 
 def test_it_steps_twice_as_often_and_converges_to_the_fe_run(half_step):

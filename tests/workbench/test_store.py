@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -162,3 +163,30 @@ def test_preset_run_keys_unchanged_by_the_optional_fields():
     set_ = build_case("en50318-2002", "en50318-2002", 300.0, overrides={"catenary.steady_arm.permitted_uplift": 0.2})
     assert set_.model_dump(mode="json")["catenary"]["steady_arm"]["permitted_uplift"] == 0.2
     assert run_key(set_.model_dump(mode="json"), KEYED_VERSION) != PRESET_KEYS[("en50318-2002", "en50318-2002", 300.0)]
+
+
+# Store keys computed by the tree before the run engine (workbench/engine/, issue 21), with
+# solvers.version 2026.12.21-1: a simulate case and the quickstart study's nominal runs (the
+# quickstart store filled then is served whole: 30 runs, 30 from the store).
+KEYS_BEFORE_THE_ENGINE = {
+    "simulate": "e1e7031ccc883e60da83b3178ccf7674f54cb267ab5d236038e7732e83d0ecac",
+    250.0: "364a21e5abf7401f54ffba07a0f6f86bac8b3d81fba95b43af88d4538f654e94",
+    300.0: "dfe476b0d0990f4b51ce1cfb980ccb0638c38136084b664a78f9265e0b2ece0a",
+}
+
+
+def test_the_engine_keeps_the_run_keys_of_before(tmp_path):
+    from solvers.version import NUMERICS_VERSION
+
+    from workbench.config import build_case
+    from workbench.engine.job import Job
+    from workbench.studies.pipeline import prepare
+
+    if NUMERICS_VERSION != "2026.12.21-1":
+        pytest.skip("the numerics version moved: every key moved with it, on purpose")
+    case = build_case("en50318-2002", "en50318-2002", 250.0)
+    assert Job.of(case, f"simulate:{NUMERICS_VERSION}").key == KEYS_BEFORE_THE_ENGINE["simulate"]
+    ctx = prepare(Path(__file__).parents[2] / "studies" / "quickstart.yaml", store=tmp_path, progress=False)
+    for v in (250.0, 300.0):
+        (job,) = ctx.model.point_jobs({}, v, ctx.runner.version)
+        assert job.key == KEYS_BEFORE_THE_ENGINE[v]
