@@ -48,14 +48,18 @@ STUDY = {"schema": 1, "name": "q997", "kind": "oat", "speeds_kmh": [150],
 
 
 def test_simulate_has_it_between_the_mean_and_the_maximum(q997):
-    """A quantile of the window's samples lies between their mean and their maximum (the
-    maximum is the 100 % quantile); the catalogue gives its unit to --json's units map."""
+    """The value is numpy's quantile of the section's samples, and lies between bounds that hold
+    for it: at most the maximum (the 100 % quantile) and, by Cantelli's one-sided inequality
+    P(F - Fm >= l) <= s^2 / (s^2 + l^2), at most Fm + s sqrt(0.997 / 0.003) (s the samples'
+    standard deviation); above Fm, the force being near Gaussian (EN 50367's Fm +- 3 sigma
+    premise: ~Fm + 2.75 sigma). The catalogue gives its unit to --json's units map."""
     r = workbench.simulate(LINE, "en50318-2002", 150.0, overrides=COARSE)
     st = r.statistics.loc[0]
     h = r.history[r.history.pantograph == 0]
     inside = (h.x >= r.window_x[0]) & (h.x <= r.window_x[1])
     assert st["force_q997"] == pytest.approx(np.quantile(h.force_filtered[inside], 0.997), rel=1e-12)
-    assert st["mean"] < st["force_q997"] <= st["max"]
+    f = h.force_filtered[inside].to_numpy()
+    assert st["mean"] < st["force_q997"] <= min(st["max"], f.mean() + f.std() * np.sqrt(0.997 / 0.003))
     assert r.as_json()["pantographs"][0]["force_q997"] == st["force_q997"]
     assert outputs.key_unit("force_q997") == "N"
 

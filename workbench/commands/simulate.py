@@ -11,11 +11,9 @@ from ..config import ConfigError
 from ..engine import solvers
 from ..config.load import parse_assignment
 from ..config.schema import Case
-from ..outputs import OUTPUTS, units_map
+from ..outputs import OUTPUTS, names_for, units_map
 from ..standards import en50367_mean_window
 
-# the table's rows: every output of the catalogue but the loss count (shown with the loss %)
-FIELDS = [(k, o.unit) for k, o in OUTPUTS.items() if k != "contact_loss_count"]
 
 
 def add_model_arguments(p) -> None:
@@ -138,7 +136,9 @@ def print_table(r: SimulationResult, res: dict) -> None:
     width = 16 if cis is None else 22
     head = "".join(f"{'pantograph ' + str(i):>{width}}" for i in range(len(res["pantographs"])))
     print(f"{'':28}{head}")
-    extra = [(k, k.rsplit("_", 1)[-1]) for k in res["pantographs"][0] if k.startswith("hertz_")]
+    # the table's rows: every output of the catalogue the run has but the loss count (shown
+    # with the loss %): the rigid solver's Hertz figures and registered outputs included
+    fields = [(k, OUTPUTS[k].unit) for k in names_for(case) if k != "contact_loss_count" and k in res["pantographs"][0]]
 
     def cell(j, s, k):
         if cis is None:
@@ -146,9 +146,9 @@ def print_table(r: SimulationResult, res: dict) -> None:
         half = cis[j].get(k, {}).get("ci95")
         return f"{s[k]:13.2f} ± {half:6.2f}" if half is not None else f"{s[k]:22.2f}"
 
-    for k, unit in FIELDS + extra:
+    for k, unit in fields:
         vals = "".join(cell(j, s, k) for j, s in enumerate(res["pantographs"]))
-        label = f"{k.rsplit('_', 1)[0]} [{unit.replace('mpa', 'MPa')}]" if k.startswith("hertz_") else f"{k} [{unit}]"
+        label = f"{k.rsplit('_', 1)[0]} [{unit}]" if k.startswith("hertz_") else f"{k} [{unit}]"
         print(f"{label:28}{vals}")
     for i, (s, verdict) in enumerate(zip(res["pantographs"], res["en50367"])):
         win = en50367_mean_window(v)
