@@ -426,13 +426,16 @@ def build_case(
     overrides: Mapping[str, Any] | None = None,
     extra: Mapping[str, Any] | None = None,
     source: str = "command line",
+    components_checked: bool = False,
 ) -> Case:
-    """Resolve presets/files, apply dotted overrides and validate the whole case."""
+    """Resolve presets/files, apply dotted overrides and validate the whole case, once;
+    ``components_checked``: the two components were validated on their own already (a study's
+    model, which builds many cases from them), else they are first, so errors name the file."""
     cat, cat_src = load_component("catenary", catenary)
     pan, pan_src = load_component("pantograph", pantograph)
-    # validate components on their own first so errors name the right file
-    validate(Catenary, cat, cat_src, "catenary.")
-    validate(Pantograph, pan, pan_src, "pantograph.")
+    if not components_checked:
+        validate(Catenary, cat, cat_src, "catenary.")
+        validate(Pantograph, pan, pan_src, "pantograph.")
     data: dict[str, Any] = copy.deepcopy(dict(extra or {}))
     data["catenary"] = cat
     data["pantograph"] = pan

@@ -8,6 +8,7 @@ random inputs), the case validated once, here, on the client.
 """
 from __future__ import annotations
 
+from collections import OrderedDict
 from pathlib import Path
 from typing import Any
 
@@ -35,6 +36,9 @@ def _plain(obj: Any) -> Any:
     if isinstance(obj, np.generic):
         return obj.item()
     return obj
+
+
+BUILT_KEPT = 2048     # cases a model keeps built (a few kB each): a GA's recent generations
 
 
 # --------------------------------------------------------------------------- runners
@@ -133,6 +137,9 @@ class SimulationModel(_Model):
     def __init__(self, study: Study, source: str, base_dir: Path):
         self.study, self.source = study, source
         self.components = {}
+        # the cases built, by (values, speed): a design point is built and validated once (the
+        # plan's FE case and the run's are one; the nominal, asked for by many, once)
+        self._built: OrderedDict = OrderedDict()
         self._digests: dict[str, str] = {}   # file -> the sha256 the study first read it with
         for kind in ("catenary", "pantograph"):
             ref = getattr(study.model, kind)
@@ -222,10 +229,21 @@ class SimulationModel(_Model):
         if extra["solver"].get("kind") == "auto":
             kind = solver_kind or (self.solver_kind(values) if self.solver_kind is not None else "fe")
             extra = {**extra, "solver": {**extra["solver"], "kind": kind}}
-        return build_case(self.components["catenary"], self.components["pantograph"], speed,
+        tag = (tuple(sorted(values.items())), float(speed))
+        case = self._built.get(tag)
+        if case is not None:          # built (and validated) before: the same case, or its twin on
+            self._built.move_to_end(tag)   # another solver (no validator reads solver.kind)
+            kind = extra["solver"]["kind"]
+            return case if case.solver.kind == kind else \
+                case.model_copy(update={"solver": case.solver.model_copy(update={"kind": kind})})
+        case = build_case(self.components["catenary"], self.components["pantograph"], speed,
                           pantograph_count=st.pantographs.count, spacing=st.pantographs.spacing,
                           overrides={**self.overrides, **values}, extra=extra,
-                          source=source or f"{self.source} (design point {values})")
+                          source=source or f"{self.source} (design point {values})", components_checked=True)
+        self._built[tag] = case
+        if len(self._built) > BUILT_KEPT:
+            self._built.popitem(last=False)
+        return case
 
     def case(self, values: dict[str, float], speed: float, source: str | None = None,
              solver_kind: str | None = None) -> dict:
