@@ -9,7 +9,7 @@ kernel cache warm. Timed by wrapping, outermost call only:
 - preparation: ``solvers.modal.prepare``, ``solvers.fe.prepare``, ``solvers.rigid.prepare``
   (assembly, statics, the modal analysis or the mode cache, the step blocks);
   inside the runs or before them (the first run's modes, computed and announced up front);
-- kernel: the runner's calls (``SimulationRunner.run``, ``iter_batch``, ``run_batch``) less
+- kernel: the runner's calls (``SimulationRunner.run``, ``iter_batch``) less
   the preparation inside them: the time loop and the result's statistics;
 - store: every ``workbench.engine.store.FileStore`` method (look-ups, records, histories, claims, marks);
 - scheduling and the rest: the study's wall time less the three.
@@ -89,11 +89,10 @@ def timed():
     for mod in (modal, fe, rigid):
         t.patch(mod, "prepare", "preparation")
     t.patch(SimulationRunner, "run", "runner")
-    t.patch(SimulationRunner, "run_batch", "runner")
     t.patch(SimulationRunner, "iter_batch", "runner", gen=True)
-    for name, f in list(vars(Store).items()):
+    for name, f in list(vars(FileStore).items()):
         if callable(f) and not name.startswith("__"):
-            t.patch(Store, name, "store")
+            t.patch(FileStore, name, "store")
     try:
         yield t
     finally:

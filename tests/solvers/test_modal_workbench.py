@@ -1,4 +1,4 @@
-"""The modal and rigid paths through the workbench: schema, conversion, dispatch, run_cases."""
+"""The modal and rigid paths through the workbench: schema, conversion, the solver registry, run_jobs."""
 import pytest
 
 from workbench.engine import solvers

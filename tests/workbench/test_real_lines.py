@@ -97,7 +97,7 @@ def test_zero_amplitudes_are_the_nominal_run_bit_for_bit():
 def test_rvpcp_counts_the_irregularity_in_the_fe_and_modal_paths():
     """RVPCP is the range of the contact point's height, the wire's position plus dz(x) it
     follows (the exact bound and the stiff-line value: tests/solvers/test_solver_lines.py), in
-    the FE run, the modal run alone and the modal batch (``dispatch.run_cases``, bit for bit
+    the FE run, the modal run alone and the modal batch (``engine.solvers.run_jobs``, bit for bit
     the run alone); without an irregularity it is the wire's own range."""
     a, wavelength = 0.003, 12.0
     harmonic = {"catenary.irregularity": [{"kind": "harmonic", "amplitude": a, "wavelength": wavelength}]}

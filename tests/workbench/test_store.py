@@ -66,7 +66,7 @@ def _dead_pid() -> int:
     return p.pid
 
 
-def _fake_claim(store: Store, key: str, pid: int, host: str, age_s: float = 0.0) -> None:
+def _fake_claim(store: FileStore, key: str, pid: int, host: str, age_s: float = 0.0) -> None:
     import os
     import time
 
