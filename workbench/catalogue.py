@@ -96,6 +96,10 @@ def params(case: dict | None = None, sections: tuple[str, ...] = ("catenary", "p
                 value = parent.get(path.rsplit(".", 1)[1])
             desc = info.description or ""
             kind = value_kind(info)
+            if path == "solver.kind":   # the solver registry's kinds (workbench/engine/solvers.py)
+                from .engine.solvers import kinds
+
+                kind = "one of " + ", ".join(repr(k) for k in kinds())
             m = UNIT.search(desc) if kind in ("number", "integer") else None   # text and choices have none
             out.append(Param(path, m.group(1) if m else "", range_text(info), kind, value,
                              kind == "number", UNIT.sub("", desc, count=1).strip()))
