@@ -9,9 +9,9 @@ kernel cache warm. Timed by wrapping, outermost call only:
 - preparation: ``solvers.modal.prepare``, ``solvers.fe.prepare``, ``solvers.rigid.prepare``
   (assembly, statics, the modal analysis or the mode cache, the step blocks);
   inside the runs or before them (the first run's modes, computed and announced up front);
-- kernel: the runner's calls (``SimulationRunner.run``, ``iter_batch``, ``run_batch``) less
+- kernel: the runner's calls (``SimulationRunner.run``, ``iter_batch``) less
   the preparation inside them: the time loop and the result's statistics;
-- store: every ``workbench.store.Store`` method (look-ups, records, histories, claims, marks);
+- store: every ``workbench.engine.store.FileStore`` method (look-ups, records, histories, claims, marks);
 - scheduling and the rest: the study's wall time less the three.
 """
 from __future__ import annotations
@@ -82,18 +82,17 @@ class Timers:
 @contextmanager
 def timed():
     from solvers import fe, modal, rigid
-    from workbench.store import Store
+    from workbench.engine.store import FileStore
     from workbench.studies.model import SimulationRunner
 
     t = Timers()
     for mod in (modal, fe, rigid):
         t.patch(mod, "prepare", "preparation")
     t.patch(SimulationRunner, "run", "runner")
-    t.patch(SimulationRunner, "run_batch", "runner")
     t.patch(SimulationRunner, "iter_batch", "runner", gen=True)
-    for name, f in list(vars(Store).items()):
+    for name, f in list(vars(FileStore).items()):
         if callable(f) and not name.startswith("__"):
-            t.patch(Store, name, "store")
+            t.patch(FileStore, name, "store")
     try:
         yield t
     finally:
@@ -102,15 +101,15 @@ def timed():
 
 def split(study: str | Path) -> dict:
     """The split of one cold (empty store and mode cache) in-process run of ``study``."""
-    from workbench import dispatch
+    from workbench.engine import solvers
     from workbench.studies.pipeline import prepare, run_study
 
     with tempfile.TemporaryDirectory() as tmp:
         old = os.environ.get("WORKBENCH_MODE_CACHE")
         os.environ["WORKBENCH_MODE_CACHE"] = str(Path(tmp) / "modes")
         try:
-            for warm_up in {r.warm_up for r in dispatch.ROUTES.values()}:
-                warm_up()                  # kernels loaded before the clock starts
+            for root in {s.kernels() for s in solvers.SOLVERS.values()}:
+                root()                     # kernels loaded before the clock starts
             with timed() as t:
                 t0 = time.perf_counter()
                 ctx = prepare(study, jobs=1, store=Path(tmp) / "store", progress=False)

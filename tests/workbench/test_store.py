@@ -2,12 +2,13 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from workbench import cli
-from workbench.store import Store, run_key
+from workbench.engine.store import FileStore, run_key
 
 CASE = {"pantograph": {"head": {"mass": 7.2, "damping": 10.0}}, "operation": {"speed_kmh": 250.0}}
 
@@ -23,7 +24,7 @@ def test_key_is_canonical_and_covers_every_field_and_the_version():
 
 
 def test_put_get_round_trip_atomic_and_histories(tmp_path):
-    store = Store(tmp_path / "s")
+    store = FileStore(tmp_path / "s")
     k = run_key(CASE, "v1")
     assert store.get(k) is None
     hist = {"t": np.linspace(0, 1, 5), "force": np.ones((1, 5))}
@@ -36,7 +37,7 @@ def test_put_get_round_trip_atomic_and_histories(tmp_path):
 
 
 def test_truncated_record_counts_as_missing(tmp_path):
-    store = Store(tmp_path)
+    store = FileStore(tmp_path)
     k = run_key(CASE, "v1")
     store.put(k, CASE, "v1", {"pantographs": []})
     path = next((tmp_path / "runs").rglob("*.json"))
@@ -45,7 +46,7 @@ def test_truncated_record_counts_as_missing(tmp_path):
 
 
 def test_store_info_and_clear_commands(tmp_path, capsys):
-    store = Store(tmp_path)
+    store = FileStore(tmp_path)
     for i in range(3):
         store.put(run_key({"i": i}, "v1"), {"i": i}, "v1", {"pantographs": []})
     assert cli.main(["store", "info", "--store", str(tmp_path)]) == 0
@@ -65,7 +66,7 @@ def _dead_pid() -> int:
     return p.pid
 
 
-def _fake_claim(store: Store, key: str, pid: int, host: str, age_s: float = 0.0) -> None:
+def _fake_claim(store: FileStore, key: str, pid: int, host: str, age_s: float = 0.0) -> None:
     import os
     import time
 
@@ -77,7 +78,7 @@ def _fake_claim(store: Store, key: str, pid: int, host: str, age_s: float = 0.0)
 
 
 def test_failed_records_are_kept_but_never_valid(tmp_path):
-    store = Store(tmp_path)
+    store = FileStore(tmp_path)
     k = run_key(CASE, "v1")
     store.put_failed(k, CASE, "v1", "ValueError: bad geometry")
     rec = store.get(k)
@@ -98,7 +99,7 @@ def test_claims_are_exclusive_and_stale_ones_are_taken_over(tmp_path):
     import os
     import socket
 
-    store = Store(tmp_path)
+    store = FileStore(tmp_path)
     k = [run_key({"i": i}, "v1") for i in range(5)]
     assert store.claim(k[0]) and not store.claim(k[0])           # exclusive, even within one process
     st = store.claim_state(k[0])
@@ -120,7 +121,7 @@ def test_claims_are_exclusive_and_stale_ones_are_taken_over(tmp_path):
 def test_store_clear_leaves_live_claims_and_says_so(tmp_path, capsys):
     import socket
 
-    store = Store(tmp_path)
+    store = FileStore(tmp_path)
     store.put(run_key({"i": 0}, "v1"), {"i": 0}, "v1", {"pantographs": []})
     live, stale = run_key({"i": 1}, "v1"), run_key({"i": 2}, "v1")
     _fake_claim(store, live, 1, "another-host")
@@ -162,3 +163,30 @@ def test_preset_run_keys_unchanged_by_the_optional_fields():
     set_ = build_case("en50318-2002", "en50318-2002", 300.0, overrides={"catenary.steady_arm.permitted_uplift": 0.2})
     assert set_.model_dump(mode="json")["catenary"]["steady_arm"]["permitted_uplift"] == 0.2
     assert run_key(set_.model_dump(mode="json"), KEYED_VERSION) != PRESET_KEYS[("en50318-2002", "en50318-2002", 300.0)]
+
+
+# Store keys computed by the tree before the run engine (workbench/engine/, issue 21), with
+# solvers.version 2026.12.21-1: a simulate case and the quickstart study's nominal runs (the
+# quickstart store filled then is served whole: 30 runs, 30 from the store).
+KEYS_BEFORE_THE_ENGINE = {
+    "simulate": "e1e7031ccc883e60da83b3178ccf7674f54cb267ab5d236038e7732e83d0ecac",
+    250.0: "364a21e5abf7401f54ffba07a0f6f86bac8b3d81fba95b43af88d4538f654e94",
+    300.0: "dfe476b0d0990f4b51ce1cfb980ccb0638c38136084b664a78f9265e0b2ece0a",
+}
+
+
+def test_the_engine_keeps_the_run_keys_of_before(tmp_path):
+    from solvers.version import NUMERICS_VERSION
+
+    from workbench.config import build_case
+    from workbench.engine.job import Job
+    from workbench.studies.pipeline import prepare
+
+    if NUMERICS_VERSION != "2026.12.21-1":
+        pytest.skip("the numerics version moved: every key moved with it, on purpose")
+    case = build_case("en50318-2002", "en50318-2002", 250.0)
+    assert Job.of(case, f"simulate:{NUMERICS_VERSION}").key == KEYS_BEFORE_THE_ENGINE["simulate"]
+    ctx = prepare(Path(__file__).parents[2] / "studies" / "quickstart.yaml", store=tmp_path, progress=False)
+    for v in (250.0, 300.0):
+        (job,) = ctx.model.point_jobs({}, v, ctx.runner.version)
+        assert job.key == KEYS_BEFORE_THE_ENGINE[v]
