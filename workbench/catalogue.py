@@ -97,7 +97,7 @@ def params(case: dict | None = None, sections: tuple[str, ...] = ("catenary", "p
             desc = info.description or ""
             kind = value_kind(info)
             if path == "solver.kind":   # the solver registry's kinds (workbench/engine/solvers.py)
-                from .engine.solvers import kinds
+                from .solver_kinds import kinds
 
                 kind = "one of " + ", ".join(repr(k) for k in kinds())
             m = UNIT.search(desc) if kind in ("number", "integer") else None   # text and choices have none

@@ -94,9 +94,8 @@ class StudyKind:
         return [_resolve(s) for s in self.sections]
 
     def result_class(self) -> type:
-        from .results import StudyResult
-
-        return _resolve(self.result) if self.result is not None else StudyResult
+        """The API's result class (``workbench.results.StudyResult`` where the kind names none)."""
+        return _resolve(self.result if self.result is not None else "workbench.results:StudyResult")
 
     def failed_exit_status(self, failed_runs: int) -> int:
         """The study's exit status: 3 for a sensitivity study with failed runs (its indices leave

@@ -63,7 +63,7 @@ def test_a_study_compiles_before_its_progress_clock_starts(tmp_path, monkeypatch
         return 75.0
 
     monkeypatch.setattr("workbench.progress.Progress", Recorded)
-    monkeypatch.setattr(firstrun, "warm_up_study", warm_up_study)
+    monkeypatch.setattr("workbench.studies.warm_up.warm_up_study", warm_up_study)
     path = write_study(tmp_path, {"kind": "oat", "model": {"function": "linear"},
                                   "parameters": [{"path": "x1"}]}, "fn")
     ctx = pipeline.prepare(path, store=tmp_path / "store")

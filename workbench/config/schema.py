@@ -10,15 +10,15 @@ window and solver settings.  ``solvers/`` never sees these objects; ``workbench.
 """
 from __future__ import annotations
 
-import csv
 import hashlib
-import io
-from functools import lru_cache
 from typing import ClassVar, Literal, Optional
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_serializer, model_validator
 
+from ..solver_kinds import kinds as solver_kinds   # the solver registry (workbench/solver_kinds.py)
+from .errors import ConfigError, format_validation_error
+from .shared_inputs import InputChanged, read_columns  # noqa: F401 (file inputs pinned by content)
 from .shared_inputs import columns as shared_columns   # read_columns, a large file parsed once
 
 
@@ -31,8 +31,6 @@ class _Strict(BaseModel):
         try:
             super().__setattr__(name, value)
         except ValidationError as exc:
-            from .load import ConfigError, format_validation_error
-
             where = f"{type(self).__name__}.{name} = {value!r}"
             raise ConfigError(format_validation_error(exc, where, type(self)).replace(f"{where}: {name}: ", f"{where}: ", 1)) from None
 
@@ -54,62 +52,6 @@ class _OmitEmpty(_Strict):
 
 
 # --------------------------------------------------------------------------- real-line inputs
-class InputChanged(Exception):
-    """A file input's bytes differ from the sha256 its case (and so its run key) holds: the
-    file was edited after the study read it.  Not a ValueError, so pydantic passes it on
-    unwrapped: in a worker the run fails with this one line (stored as failed, computed again
-    by the next study, which reads and hashes the file anew); on the command line it is exit 2."""
-
-
-@lru_cache(maxsize=64)
-def read_columns(path: str, digest: str, names: tuple[str, str]) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    """The two named columns of a CSV file with a header row, as floats, the first strictly
-    increasing; ValueError with the file name otherwise.
-
-    Pinned by content: the bytes read are hashed and must be the ones ``digest`` (the sha256
-    taken when the study read the file, part of the case and so of its run key) names, else
-    ``InputChanged``.  So a result is only ever computed from, and stored under the key of,
-    the bytes it was keyed on, whichever process reads the file and whenever: a file edited
-    mid-study fails the runs that read it after the edit instead of storing them under the old
-    content's key.  (The alternative, shipping the content inside the case, would put the
-    whole file into every run record and into every worker task.)  The cache is keyed on the
-    digest and holds only verified content; a failed read is not cached."""
-    try:
-        with open(path, "rb") as fh:
-            raw = fh.read()
-        text = raw.decode("utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ValueError(f"cannot read '{path}' ({getattr(exc, 'strerror', None) or exc})") from None
-    now = hashlib.sha256(raw).hexdigest()
-    if now != digest:
-        raise InputChanged(f"'{path}' changed after the study read it (sha256 {now[:12]}..., keyed on "
-                           f"{str(digest)[:12]}...): not computed from it; restore the file, or rerun the "
-                           "study to use its new content")
-    rows = list(csv.reader(io.StringIO(text, newline="")))
-    head = [h.strip() for h in rows[0]] if rows else []
-    missing = [n for n in names if n not in head]
-    if missing:
-        raise ValueError(f"'{path}' has columns {', '.join(head) or '(none)'}; needs a header row with "
-                         f"columns {' and '.join(names)}")
-    ia, ib = head.index(names[0]), head.index(names[1])
-    a, b = [], []
-    for ln, row in enumerate(rows[1:], start=2):
-        if not any(c.strip() for c in row):
-            continue
-        try:
-            a.append(float(row[ia]))
-            b.append(float(row[ib]))
-        except (ValueError, IndexError):
-            raise ValueError(f"'{path}' line {ln}: not a number in column {names[0]} or {names[1]}") from None
-    if len(a) < 2:
-        raise ValueError(f"'{path}': needs at least two rows of {names[0]}, {names[1]}")
-    if any(y <= x for x, y in zip(a, a[1:])):
-        raise ValueError(f"'{path}': column {names[0]} must be strictly increasing")
-    if not all(map(lambda v: v == v and abs(v) != float("inf"), a + b)):
-        raise ValueError(f"'{path}': values must be finite numbers")
-    return tuple(a), tuple(b)
-
-
 def file_digest(path: str) -> str:
     try:
         with open(path, "rb") as fh:
@@ -604,9 +546,7 @@ class Solver(_Strict):
     @field_validator("kind")
     @classmethod
     def _registered(cls, v: str) -> str:
-        from ..engine.solvers import kinds   # the registry (imported when a case is validated)
-
-        allowed = (("auto",) if cls._auto else ()) + kinds()
+        allowed = (("auto",) if cls._auto else ()) + solver_kinds()
         if v not in allowed:
             raise ValueError(f"'{v}' is not a registered solver; allowed: {', '.join(allowed)}")
         return v

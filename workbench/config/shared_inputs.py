@@ -1,6 +1,6 @@
 """A large file input (a measured profile, a base-motion history) parsed once and shared.
 
-``columns(path, digest, names)`` is ``schema.read_columns`` for files of ``SHARED_MIN_BYTES``
+``read_columns(path, digest, names)`` reads a CSV input pinned by content; ``columns(...)`` is ``read_columns`` for files of ``SHARED_MIN_BYTES``
 or more: the first process that needs a file's columns parses it (``read_columns``: the CSV
 checked, and its content pinned by ``digest``, the sha256 of its bytes) and writes them as a
 float64 ``.npy`` named by that digest under ``input_cache_dir()``; every other process (the
@@ -17,9 +17,69 @@ is hashing the file and the tuples of floats the solvers' parameters hold).
 """
 from __future__ import annotations
 
+import csv
+import hashlib
+import io
 import os
 import tempfile
 from functools import lru_cache
+
+class InputChanged(Exception):
+    """A file input's bytes differ from the sha256 its case (and so its run key) holds: the
+    file was edited after the study read it.  Not a ValueError, so pydantic passes it on
+    unwrapped: in a worker the run fails with this one line (stored as failed, computed again
+    by the next study, which reads and hashes the file anew); on the command line it is exit 2."""
+
+
+@lru_cache(maxsize=64)
+def read_columns(path: str, digest: str, names: tuple[str, str]) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """The two named columns of a CSV file with a header row, as floats, the first strictly
+    increasing; ValueError with the file name otherwise.
+
+    Pinned by content: the bytes read are hashed and must be the ones ``digest`` (the sha256
+    taken when the study read the file, part of the case and so of its run key) names, else
+    ``InputChanged``.  So a result is only ever computed from, and stored under the key of,
+    the bytes it was keyed on, whichever process reads the file and whenever: a file edited
+    mid-study fails the runs that read it after the edit instead of storing them under the old
+    content's key.  (The alternative, shipping the content inside the case, would put the
+    whole file into every run record and into every worker task.)  The cache is keyed on the
+    digest and holds only verified content; a failed read is not cached."""
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read()
+        text = raw.decode("utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ValueError(f"cannot read '{path}' ({getattr(exc, 'strerror', None) or exc})") from None
+    now = hashlib.sha256(raw).hexdigest()
+    if now != digest:
+        raise InputChanged(f"'{path}' changed after the study read it (sha256 {now[:12]}..., keyed on "
+                           f"{str(digest)[:12]}...): not computed from it; restore the file, or rerun the "
+                           "study to use its new content")
+    rows = list(csv.reader(io.StringIO(text, newline="")))
+    head = [h.strip() for h in rows[0]] if rows else []
+    missing = [n for n in names if n not in head]
+    if missing:
+        raise ValueError(f"'{path}' has columns {', '.join(head) or '(none)'}; needs a header row with "
+                         f"columns {' and '.join(names)}")
+    ia, ib = head.index(names[0]), head.index(names[1])
+    a, b = [], []
+    for ln, row in enumerate(rows[1:], start=2):
+        if not any(c.strip() for c in row):
+            continue
+        try:
+            a.append(float(row[ia]))
+            b.append(float(row[ib]))
+        except (ValueError, IndexError):
+            raise ValueError(f"'{path}' line {ln}: not a number in column {names[0]} or {names[1]}") from None
+    if len(a) < 2:
+        raise ValueError(f"'{path}': needs at least two rows of {names[0]}, {names[1]}")
+    if any(y <= x for x, y in zip(a, a[1:])):
+        raise ValueError(f"'{path}': column {names[0]} must be strictly increasing")
+    if not all(map(lambda v: v == v and abs(v) != float("inf"), a + b)):
+        raise ValueError(f"'{path}': values must be finite numbers")
+    return tuple(a), tuple(b)
+
+
 
 SHARED_MIN_BYTES = 1 << 20   # below 1 MB a parse costs well under a second and ~15 MB
 
@@ -36,8 +96,6 @@ def columns(path: str, digest: str, names: tuple[str, str]) -> tuple[tuple[float
     """The two named columns of the CSV ``path`` whose content has sha256 ``digest`` (as
     ``read_columns``, whose errors it raises), through the shared cache for a large file."""
     import numpy as np
-
-    from .schema import read_columns
 
     folder = input_cache_dir()
     try:

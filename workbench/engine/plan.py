@@ -42,7 +42,7 @@ planned kind (oat, local, morris, sobol) will run, or, for the iterative kinds (
 recommend, pareto), the GA budget, each design a catenary of its own (with its speeds' runs)
 when a structural parameter varies; each planned run counts once per realisation
 (``operation.realisations``: same catenary, another line or car-body motion). A catenary whose
-basis (or prepared run) is already in the mode cache costs no analysis (``engine.solvers.modes_cached``).
+basis (or prepared run) is already in the mode cache costs no analysis (``engine.mode_cache.modes_cached``).
 
 The plan costs the cases the study hands it: each planned run's case is built once, by the
 context (``Context.planned_case``), and the plan never builds a design itself. The candidates
@@ -60,6 +60,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+from .. import solver_kinds
+from .mode_cache import modes_cached
 from .store import canonical_json
 
 # Cost constants [s], measured by ``python -m bench.solver_plan`` on the 2-core development
@@ -253,9 +255,7 @@ class Choice:
 
 def _extra_candidates() -> list:
     """The registered ``auto`` solvers beyond FE and modal (whose costs the Estimate holds)."""
-    from .solvers import SOLVERS
-
-    return [s for s in SOLVERS.values() if s.auto and s.kind not in ("fe", "modal")]
+    return [s for s in solver_kinds.solvers() if s.auto and s.kind not in ("fe", "modal")]
 
 
 def _shown(key: tuple) -> dict[str, float]:
@@ -340,8 +340,6 @@ class SolverPlan:
 
     def _estimate(self, g: Group) -> None:
         """The group's cost from the cases of its planned runs (built once by the context)."""
-        from .solvers import modes_cached
-
         steps, memo, first = [], {}, None
         for sc, v, values in g.planned:
             timing = tuple(sorted((k, x) for k, x in values.items() if not structural(k)

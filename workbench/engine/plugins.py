@@ -44,10 +44,9 @@ def load_env() -> None:
 
 def registered_modules() -> tuple[str, ...]:
     """The modules outside the package whose solvers or outputs are registered in this process."""
-    from .. import outputs
-    from . import solvers
+    from .. import outputs, solver_kinds
 
-    mods = [type(s).__module__ for s in solvers.SOLVERS.values()]
+    mods = [type(s).__module__ for s in solver_kinds.SOLVERS.values()]
     mods += [getattr(o.compute, "__module__", None) for o in outputs.OUTPUTS.values() if o.compute is not None]
     return tuple(dict.fromkeys(m for m in mods if m and not m.startswith("workbench.") and m != "__main__"))
 

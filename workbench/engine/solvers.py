@@ -25,7 +25,6 @@ values, the command line's ``--solver`` choices, the plan and the API read this 
 """
 from __future__ import annotations
 
-import os
 import time
 from typing import Any, Hashable, Iterable, Iterator
 
@@ -35,29 +34,18 @@ from solvers.version import NUMERICS_VERSION
 
 from .. import outputs, plausibility
 from ..config import ConfigError, convert
+from ..solver_kinds import SOLVERS, kinds, register, solvers as registered, unregister  # noqa: F401 (the registry's API)
 from .job import Job
+from .mode_cache import modal_args, mode_cache_dir, modes_cached  # noqa: F401 (solvers.modes_cached)
 
 # the run store's solver version: explicit, bumped when outputs move (solvers/version.py)
 SOLVER_VERSION = NUMERICS_VERSION
-
-
-def mode_cache_dir() -> str | None:
-    """Where computed modes are kept: $WORKBENCH_MODE_CACHE, default .cache/modes under the
-    working directory; an empty value turns the disk cache off."""
-    d = os.environ.get("WORKBENCH_MODE_CACHE", os.path.join(".cache", "modes"))
-    return d or None
 
 
 def solver_inputs(case) -> tuple:
     """([pantograph params], contact params, run params) of a case, as every solver takes them."""
     return ([convert.pantograph_params(case.pantograph, case.operation.speed_kmh)], convert.contact_params(case),
             convert.run_params(case))
-
-
-def modal_args(case) -> tuple:
-    """(element length, time step, Newmark beta, gamma, mode cache folder) of a modal run."""
-    s, run = case.solver, convert.run_params(case)
-    return s.element_length, s.time_step, run.newmark_beta, run.newmark_gamma, mode_cache_dir()
 
 
 class Solver:
@@ -99,31 +87,6 @@ class Solver:
         return False
 
 
-SOLVERS: dict[str, Solver] = {}
-
-
-def register(cls: type[Solver]) -> type[Solver]:
-    """Register a ``Solver`` subclass (a class decorator); its ``name`` must be new (the same
-    class imported again, e.g. a notebook cell run twice, replaces itself)."""
-    if not cls.name or not cls.kind:
-        raise ValueError(f"solver {cls.__name__}: set its name and kind")
-    old = SOLVERS.get(cls.name)
-    if old is not None and (type(old).__module__, type(old).__qualname__) != (cls.__module__, cls.__qualname__):
-        raise ValueError(f"solver '{cls.name}' is registered already ({type(old).__module__}.{type(old).__qualname__})")
-    SOLVERS[cls.name] = cls()
-    return cls
-
-
-def unregister(name: str) -> None:
-    """Remove a registered solver (a test's clean-up)."""
-    SOLVERS.pop(name, None)
-
-
-def kinds() -> tuple[str, ...]:
-    """The ``solver.kind`` values, in registration order (fe, modal first)."""
-    return tuple(dict.fromkeys(s.kind for s in SOLVERS.values()))
-
-
 def for_case(case) -> Solver:
     """The solver of a case, after the checks every run passes (speed below the wave speed, a
     solver that models this catenary)."""
@@ -133,7 +96,7 @@ def for_case(case) -> Solver:
 
 def lookup(case) -> Solver:
     """The registered solver of the case's ``solver.kind`` that models its catenary."""
-    named = [s for s in SOLVERS.values() if s.kind == case.solver.kind]
+    named = [s for s in registered() if s.kind == case.solver.kind]
     if not named:
         raise ConfigError(f"solver.kind: '{case.solver.kind}' is not a registered solver; allowed: "
                           f"{', '.join(kinds())}")
@@ -360,26 +323,6 @@ def modes_pending(case) -> bool:
         return lookup(case).modes_pending(case)
     except ConfigError:   # no solver models it: the run says so, computing nothing
         return False
-
-
-def modes_cached(case) -> bool:
-    """Whether a modal run of ``case`` finds its prepared run or its modal basis in the mode
-    cache (then it computes no modes)."""
-    from solvers import rigid
-    from solvers.modal import basis as modal_basis, cache as modal_cache, structure as modal_structure
-
-    d = mode_cache_dir()
-    if d is None or not os.path.isdir(d):
-        return False
-    m, h = convert.modal_params(case), case.solver.element_length
-    if case.catenary.kind == "rigid":
-        s = rigid.structure(convert.rigid_params(case.catenary)[0], h)
-    else:
-        cat = convert.catenary_params(case.catenary)
-        if modal_cache.exists(d, modal_cache.key(cat, m, *modal_args(case)[:4])):
-            return True
-        s = modal_structure.overhead(cat, h, m.stitch)
-    return modal_basis.cached(s, m.modes, m.cutoff_hz, d, m.dropper_modes)
 
 
 def announce_modes(case) -> bool:

@@ -151,9 +151,9 @@ class _ReportModule(types.ModuleType):
     the API's ``report`` function: ``workbench.report(results_dir_or_study_result, out=None)``."""
 
     def __call__(self, study, out: str | Path | None = None) -> Path:
-        from ..api import report
-
-        return report(study, out)
+        if hasattr(study, "report"):      # a ``run_study`` result (workbench.results.StudyResult)
+            return study.report(out)
+        return write_report(study, out)
 
 
 sys.modules[__name__].__class__ = _ReportModule

@@ -160,7 +160,10 @@ def run(ctx: Context):
     if opts.surrogate is not None:   # the simulated designs of a GP search, in NSGA-II's place
         from .pareto_surrogate import search
 
-        archive, history, evaluations, info = search(ctx, assessor, objs, grid, opts.surrogate, signs)
+        def assess(designs, index, tags, desc):
+            return _assess(ctx, assessor, objs, designs, index, tags, desc)
+
+        archive, history, evaluations, info = search(ctx, assess, objs, grid, opts.surrogate, signs)
         algo_name = "ParEGO (GP)"
     else:
         archive, history, evaluations, algo_name = nsga(

@@ -46,11 +46,11 @@ def _score(mu, sd, lam, best, pof, z) -> np.ndarray:
     return np.maximum(best - t, 0.0).mean(0) * pof
 
 
-def search(ctx, assessor, objs, grid, s: SurrogateSearch, signs, label: str = "pareto"):
-    """(archive {grid index: _Design} of the simulated designs, history, evaluations, surrogate info)."""
+def search(ctx, assess, objs, grid, s: SurrogateSearch, signs, label: str = "pareto"):
+    """(archive {grid index: _Design} of the simulated designs, history, evaluations, surrogate info);
+    ``assess(designs, grid_indices, tags, desc)`` simulates designs (the pareto kind's ``_assess``)."""
     from scipy.stats import norm
 
-    from .pareto import _assess
     from .search import design, nondominated
 
     k, m = len(grid.axes), len(signs)
@@ -66,9 +66,9 @@ def search(ctx, assessor, objs, grid, s: SurrogateSearch, signs, label: str = "p
         return [feas[i] for i in nondominated(F)]
 
     def simulate(idxs, it):
-        res = _assess(ctx, assessor, objs, [design(ctx, grid, list(c)) for c in idxs], [list(c) for c in idxs],
-                      [{"phase": "surrogate", "generation": it, "individual": i} for i in range(len(idxs))],
-                      f"{label} surrogate {len(done) + len(idxs)}/{s.runs}")
+        res = assess([design(ctx, grid, list(c)) for c in idxs], [list(c) for c in idxs],
+                     [{"phase": "surrogate", "generation": it, "individual": i} for i in range(len(idxs))],
+                     f"{label} surrogate {len(done) + len(idxs)}/{s.runs}")
         done.update(zip(idxs, res))
         history.append({"generation": it, "evaluations": len(done), "feasible": sum(d.cv == 0 for d in res),
                         "front_size": len(front(list(done.items())))})

@@ -271,7 +271,7 @@ def run_study(ctx: Context, results_root: str | Path = "results") -> dict:
 
 def _run_study(ctx: Context, results_root: str | Path) -> dict:
     t0 = time.perf_counter()
-    from ..firstrun import warm_up_study
+    from .warm_up import warm_up_study
 
     warm_up_study(ctx)         # a first run's compilation, said and done before the bar's clock starts
     if ctx.progress is True:   # one bar (or plain lines off a terminal) over the whole study
@@ -371,9 +371,9 @@ ELASTICITY_FILE = "elasticity.json"
 
 def _write_elasticity(folder: Path, ctx: Context) -> None:
     """``elasticity.json``: the nominal catenary's static elasticity along a middle span (one statics
-    solve, ``workbench.api.elasticity``, on the study's element length), for the report, which never
+    solve, ``workbench.statics.elasticity``, on the study's element length), for the report, which never
     computes; none for a rigid conductor rail (it has no contact-wire elasticity)."""
-    from ..api import elasticity
+    from ..statics import elasticity
 
     path = folder / ELASTICITY_FILE
     case = ctx.model.point_case({}, ctx.speeds[0])
