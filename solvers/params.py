@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
+from typing import Any, Optional
 
 GRAVITY = 9.81  # m/s^2
 
@@ -81,7 +81,10 @@ class PantographParams:
     (frequency Hz, modal mass kg, damping ratio[, participation factor, 1 if left out]), each a
     coordinate whose shape is 1 at the contact point; masses[0] stays the head's total mass
     (``solvers.step.pantograph.linear_form``).
-    ``base_motion``: the car body's prescribed motion under the lowest stage (None: at rest)."""
+    ``base_motion``: the car body's prescribed motion under the lowest stage (None: at rest).
+    ``model``: the registered model that builds the linear form (``solvers.step.pantograph.register``;
+    "lumped": this chain with its head modes), ``parameters`` that model's own parameters as
+    (name, value) pairs (values numbers or tuples of them)."""
 
     masses: tuple[float, ...]      # kg
     stiffness: tuple[float, ...]   # N/m
@@ -90,6 +93,8 @@ class PantographParams:
     lift_stage: int = -1           # index of the mass the lift force acts on (bookkeeping only)
     head_modes: tuple[tuple[float, ...], ...] = ()
     base_motion: Optional[BaseMotion] = None
+    model: str = "lumped"
+    parameters: tuple[tuple[str, Any], ...] = ()
 
     @property
     def n(self) -> int:

@@ -16,9 +16,10 @@ from . import banded, newmark, stitch_simplified
 from ..step import excitation, pantograph
 from ..step.active_set import MAX_ITERATIONS
 from .assembly import FEAssembly
-from ..step.contact import HUNT_CROSSLEY, PENALTY
+from ..step.contact import contact_law
 from ..params import CatenaryParams, ContactParams, PantographParams, RunParams, StitchSimplificationParams
 from ..step.results import Result, end_time, result
+from ..step.timestep import Line, Stepping
 from .statics import StaticState, built
 
 
@@ -88,25 +89,20 @@ def simulate(cat: CatenaryParams, pantos: list[PantographParams], contact: Conta
     m, st = prep.model, prep.static
     P = run.n_pantographs
     dt = run.time_step
-    pa = pantograph.newmark_arrays(pantos, P, dt, run.newmark_beta, run.newmark_gamma)
     nsteps = int(round(end_time(cat, run) / dt))
+    pa = pantograph.pantograph_arrays(pantos, P, dt, run.newmark_beta, run.newmark_gamma, nsteps)
     x_start = -run.spacing * np.arange(P, dtype=float)
-    zb, zbd = pantograph.base_arrays(pantos, P, dt, nsteps)
     irr = excitation.contact_irregularity(run.irregularity, x_start, run.speed, dt, nsteps)
-    law = PENALTY if contact.law == "penalty" else HUNT_CROSSLEY
     cp = cat.dropper_compression_stiffness
     ratio = np.minimum(cp / m.dropper_k, 1.0) if cp > 0 else np.zeros(m.dropper_k.size)
     alpha_r, beta_r = m.damping
     t_loop = time.perf_counter()
     force, height, stages, sup, slack_steps, iters, unconverged = newmark.integrate(
-        prep.Mb, prep.Kb, prep.Cb, prep.Lf, prep.df, prep.Z, prep.Zr, alpha_r, beta_r,
-        m.cw_x, m.cw_w, m.cw_t, st.cw_w, st.cw_t,
-        m.dropper_cw, m.dropper_top, m.dropper_k, beta_r * m.dropper_k, st.dropper_force, ratio,
-        m.support_cw,
-        pa.Mp, pa.Cp, pa.Kinv, pa.F_lift, x_start, pa.n_stage,
-        pa.contact, pa.Kc, pa.head, pa.base_k, pa.base_c, zb, zbd, irr,
-        law, contact.stiffness, contact.exponent, contact.restitution, contact.min_impact_velocity,
-        dt, nsteps, run.speed, run.newmark_beta, run.newmark_gamma, cat.length, int(max_iterations))
+        newmark.Catenary(prep.Mb, prep.Kb, prep.Cb, prep.Lf, prep.df, prep.Z, prep.Zr, alpha_r, beta_r),
+        newmark.ContactWire(m.cw_x, m.cw_w, m.cw_t, st.cw_w, st.cw_t),
+        newmark.DropperTable(m.dropper_cw, m.dropper_top, m.dropper_k, beta_r * m.dropper_k, st.dropper_force, ratio),
+        m.support_cw, pa, Line(x_start, run.speed, cat.length, irr), contact_law(contact),
+        Stepping(dt, nsteps, run.newmark_beta, run.newmark_gamma, int(max_iterations)))
     t_post = time.perf_counter()
     # per-phase wall time of this call [s]: set-up phases are 0 where the cached
     # factorisation (and model) of an earlier call was reused; "other" is the inputs

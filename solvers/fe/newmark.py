@@ -16,14 +16,57 @@ The result is the exact implicit Newmark step of the nonlinear system (to round-
 """
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba as nb
 import numpy as np
 
-from ..step.active_set import MAX_ITERATIONS, settle
+from ..step.active_set import Blocks, Contacts, Droppers, Scratch, settle
 from .banded import dia_matvec2, dia_matvec_add, ldl_solve
 from ..step.contact import contact_advance, locate, static_penetration
-from ..step.pantograph import contact_point, pantograph_correct, pantograph_predict
+from ..step.pantograph import PantographState, contact_point, pantograph_correct, pantograph_predict
 from ..step.timestep import newmark_constants
+
+
+class Catenary(NamedTuple):
+    """The catenary's assembled Newmark parts: M, K by diagonals (``Mb``, ``Kb``), the discrete
+    dampers C_d by diagonals (``Cb``; (0, n): none), the LDL^T factors of K_eff (``Lf``,
+    ``df``), the band of K_eff^-1 by rows ``Z`` and by columns ``Zr``, and the Rayleigh
+    coefficients ``alpha``, ``beta_r`` (C = alpha M + beta_r K + C_d)."""
+
+    Mb: np.ndarray
+    Kb: np.ndarray
+    Cb: np.ndarray
+    Lf: np.ndarray
+    df: np.ndarray
+    Z: np.ndarray
+    Zr: np.ndarray
+    alpha: float
+    beta_r: float
+
+
+class ContactWire(NamedTuple):
+    """The contact wire's nodes: abscissae ``x``, the DOF of each node's displacement ``w``
+    and rotation ``t`` (-1: fixed), and their static values ``w0``, ``t0``."""
+
+    x: np.ndarray
+    w: np.ndarray
+    t: np.ndarray
+    w0: np.ndarray
+    t0: np.ndarray
+
+
+class DropperTable(NamedTuple):
+    """The droppers: contact-wire DOF ``cw`` and top DOF ``top`` (-1: a fixed point) of each,
+    stiffness ``k``, damping ``c``, static force ``T0`` and compression/tension stiffness
+    ``ratio``."""
+
+    cw: np.ndarray
+    top: np.ndarray
+    k: np.ndarray
+    c: np.ndarray
+    T0: np.ndarray
+    ratio: np.ndarray
 
 
 @nb.njit(cache=True, inline="always")
@@ -59,108 +102,21 @@ def _history(k, u, v, acc, alpha, beta_r, a0, a1, a2, a3, a4, a5, t1, t2):
 
 
 @nb.njit(cache=True)
-def integrate(Mb, Kb, Cb, Lf, df, Z, Zr, alpha, beta_r,
-              cw_x, cw_w, cw_t, cw_w0, cw_t0,
-              d_cw, d_top, d_k, d_c, d_T0, d_ratio,
-              sup_dof,
-              Mp, Cp, Kinv_p, F_lift, x_start, n_stage,
-              cvec, Kc, head, kb, cb, zb, zbd, irr,
-              law, kc, expo, restitution, v_min,
-              dt, nsteps, speed, nb_beta, nb_gamma, x_end, max_iter=MAX_ITERATIONS):
-    """Returns force, height, pan, sup, slack_steps, max_iter_used and unconverged (steps
-    that reached ``max_iter`` iterations with the active set or the Newton point still
-    moving: accepted as they stand, not the exact implicit step).
-
-    Pantographs as linear forms (``pantograph.NewmarkArrays``): contact vector ``cvec``,
-    ``Kc`` = K_eff^-1 c, ``head`` = c . K_eff^-1 c; base motion ``zb``, ``zbd`` (P, nsteps + 1)
-    through ``kb``, ``cb``; ``irr`` (P, nsteps + 1) the contact wire's height offset at each
-    step's contact point (raises the wire: less penetration). (P, 0) arrays: none.
-
-    ``Cb``: the discrete dampers' matrix C_d by diagonals (seed 000's simplified stitch), the
-    non-Rayleigh part of C = alpha M + beta_r K + C_d (K_eff holds a1 C_d already); its
-    predictor term C_d x2 is added to the history's product; a (0, n) array: none, and the
-    step is the Rayleigh-only one unchanged.
-
-    ``Z``: the band of K_eff^-1 by rows (``Z[i, k]`` = entry (i, i + k)); ``Zr`` the same band
-    by columns (``Zr[j, d]`` = entry (j - d, j)), so that the update of the DOFs before a
-    force's DOF reads one contiguous row instead of one cache line per DOF. Each u* entry
-    receives its terms in the order it always did (the order across entries is free), so the
-    result is unchanged bit for bit."""
-    n = Mb.shape[1]
-    W = Z.shape[1] - 1
-    P = Mp.shape[0]
-    S = Mp.shape[1]
-    nd = d_cw.size
-    a0, a1, a2, a3, a4, a5 = newmark_constants(dt, nb_beta, nb_gamma)
-
-    u = np.zeros(n)
-    v = np.zeros(n)
-    acc = np.zeros(n)
-    us = np.zeros(n)
-    t1 = np.zeros(n)
-    t2 = np.zeros(n)
-    r1 = np.zeros(n)
-    has_cd = Cb.shape[0] > 0
-    x2 = np.zeros(n if has_cd else 0)
-    z = np.zeros((P, S))
-    zd = np.zeros((P, S))
-    zdd = np.zeros((P, S))
-    zs = np.zeros((P, S))
-    rp = np.zeros(S)
-
-    force = np.zeros((P, nsteps + 1))
-    height = np.zeros((P, nsteps + 1))
-    pan = np.zeros((P, S, nsteps + 1))
-    sup = np.zeros((sup_dof.size, nsteps + 1))
-    slack_steps = 0
-    max_iter_used = 0
-    unconverged = 0
-
-    # static penetration so that the contact force equals the lift force at rest
-    delta0 = np.zeros(P)
-    for i in range(P):
-        delta0[i] = static_penetration(law, kc, expo, F_lift[i])
-        force[i, 0] = F_lift[i] if x_start[i] >= 0.0 else 0.0
-    delta_prev = delta0.copy()
-    v_imp = np.full(P, v_min)
-    in_contact = np.ones(P, np.bool_)
-    slack = np.zeros(nd, np.bool_)
-    d_keff = np.zeros(nd)
-    d_off = np.zeros(nd)
-    elem = np.zeros(P, np.int64)
-
-    maxm = P + nd
-    kind = np.zeros(maxm, np.int64)
-    eid = np.zeros(maxm, np.int64)
-    A = np.zeros((maxm, maxm))
-    rhs = np.zeros(maxm)
-    lam = np.zeros(maxm)
-    fsum = np.zeros(nd)
-    gstar = np.zeros(P)
-    z0 = np.zeros(P)
-    on = np.zeros(P, np.bool_)
-    cdof = np.zeros((P, 4), np.int64)
-    cw_ = np.zeros((P, 4))
-    damp = np.zeros(2)
-    dlin = delta0.copy()        # Newton linearisation point of each contact
-    ddel = np.zeros(P)
-    # each element as (DOFs, weights, count): contacts (this step's contact-wire element,
-    # fixed DOFs left out) and droppers (extension e_top - e_cw)
-    c_dof = np.zeros((P, 4), np.int64)
-    c_w = np.zeros((P, 4))
-    c_n = np.zeros(P, np.int64)
+def _dropper_elements(Z, W, dr):
+    """Each dropper as (DOFs, weights, count), its extension e_top - e_cw, and the dropper-
+    dropper compliances for ``settle``: G symmetric from the upper triangle, H[l, j] = G(l, j)
+    element-first."""
+    nd = dr.cw.size
     j_dof = np.zeros((nd, 2), np.int64)
     j_w = np.zeros((nd, 2))
     j_n = np.ones(nd, np.int64)
     for j in range(nd):
-        j_dof[j, 0] = d_cw[j]
+        j_dof[j, 0] = dr.cw[j]
         j_w[j, 0] = -1.0
-        if d_top[j] >= 0:
-            j_dof[j, 1] = d_top[j]
+        if dr.top[j] >= 0:
+            j_dof[j, 1] = dr.top[j]
             j_w[j, 1] = 1.0
             j_n[j] = 2
-    # compliances for ``settle``: droppers with droppers (constant), G symmetric from the
-    # upper triangle, H[l, j] = G(l, j) element-first; contacts per step below
     Gdd = np.zeros((nd, nd))
     Hdd = np.zeros((nd, nd))
     for l in range(nd):
@@ -170,154 +126,267 @@ def integrate(Mb, Kb, Cb, Lf, df, Z, Zr, alpha, beta_r,
         for l in range(j, nd):
             Gdd[j, l] = Hdd[j, l]
             Gdd[l, j] = Hdd[j, l]
-    Gcc = np.zeros((P, P))
-    Hcc = np.zeros((P, P))
+    return j_dof, j_w, j_n, Gdd, Hdd
+
+
+@nb.njit(cache=True)
+def _predict(cat, dr, state, ds, us, r1, x2, nc):
+    """Catenary predictor u* = K_eff^-1 r into ``us``; the droppers as Kelvin-Voigt elements
+    (k, c): with the Newmark velocity, the force T0 + k e + c e' at the end of the step is
+    keff_j e + off_j in the extension e (into ``ds``), with u* at their ends."""
+    a0, a1, a2, a3, a4, a5 = nc
+    u, v, acc, t1, t2 = state
+    n = u.size
+    dia_matvec2(cat.Mb, t1, cat.Kb, t2, r1)
+    if cat.Cb.shape[0] > 0:   # + C_d x2, x2 = a1 u + a4 v + a5 a of the state at the start of the step
+        for k in range(n):
+            x2[k] = a1 * u[k] + a4 * v[k] + a5 * acc[k]
+        dia_matvec_add(cat.Cb, x2, r1)
+    ldl_solve(cat.Lf, cat.df, r1, us)
+    d_cw, d_top, d_k, d_c, d_T0 = dr.cw, dr.top, dr.k, dr.c, dr.T0
+    for j in range(d_cw.size):
+        e0 = -u[d_cw[j]]
+        v0 = -v[d_cw[j]]
+        acc0 = -acc[d_cw[j]]
+        if d_top[j] >= 0:
+            e0 += u[d_top[j]]
+            v0 += v[d_top[j]]
+            acc0 += acc[d_top[j]]
+        ds.keff[j] = d_k[j] + a1 * d_c[j]
+        ds.off[j] = d_T0[j] - d_c[j] * (a1 * e0 + a4 * v0 + a5 * acc0)
+        ds.ucw[j] = us[d_cw[j]]
+        ds.utop[j] = us[d_top[j]] if d_top[j] >= 0 else 0.0
+
+
+@nb.njit(cache=True)
+def _geometry(step, dt, wire, line, pa, ps, geo, cs, us, delta0, rp, nc):
+    """Pantograph predictors and this step's contact geometry: each contact's element, its
+    DOFs and weights (fixed DOFs left out) and its predicted penetration ``cs.gstar``."""
+    elem, cdof, cw_, z0, c_dof, c_w, c_n = geo
+    on, gstar = cs.on, cs.gstar
+    t = step * dt
+    for i in range(on.size):
+        pantograph_predict(0, i, pa, ps, step, rp, nc)
+        xp = line.x_start[i] + line.speed * t
+        on[i] = xp >= 0.0 and xp <= line.x_end
+        if not on[i]:
+            continue
+        e = locate(xp, wire.x, elem[i], cw_[i])
+        elem[i] = e
+        cdof[i, 0] = wire.w[e]
+        cdof[i, 1] = wire.t[e]
+        cdof[i, 2] = wire.w[e + 1]
+        cdof[i, 3] = wire.t[e + 1]
+        z0[i] = cw_[i, 0] * wire.w0[e] + cw_[i, 1] * wire.t0[e] + cw_[i, 2] * wire.w0[e + 1] + cw_[i, 3] * wire.t0[e + 1]
+        q = 0.0
+        c_n[i] = 0
+        for a in range(4):
+            if cdof[i, a] >= 0:
+                q += cw_[i, a] * us[cdof[i, a]]
+                c_dof[i, c_n[i]] = cdof[i, a]
+                c_w[i, c_n[i]] = cw_[i, a]
+                c_n[i] += 1
+        gstar[i] = delta0[i] + contact_point(0, i, pa, ps) - z0[i] - q
+        if line.irr.shape[1] > 0:
+            gstar[i] -= line.irr[i, step]
+@nb.njit(cache=True)
+def _contact_blocks(Z, W, n, on, geo, jel, G, H):
+    """This step's contact rows of the compliance blocks: contact-contact (G.cc symmetric from
+    H.cc) and contact-dropper in both summation orders (G.cd, H.cd)."""
+    c_dof, c_w, c_n = geo[4], geo[5], geo[6]
+    j_dof, j_w, j_n = jel
+    P = on.size
+    nd = j_n.size
+    for i in range(P):
+        if not on[i]:
+            continue
+        for k2 in range(P):
+            if on[k2]:
+                H.cc[i, k2] = _compliance(Z, W, c_dof[k2], c_w[k2], c_n[k2], c_dof[i], c_w[i], c_n[i])
+        lo = n                   # droppers with no DOF within the band of the contact's
+        hi = -1                  # see none of it: their compliances are exactly 0.0
+        for a in range(c_n[i]):
+            lo = min(lo, c_dof[i, a] - W)
+            hi = max(hi, c_dof[i, a] + W)
+        for j in range(nd):
+            near = False
+            for a in range(j_n[j]):
+                near = near or lo <= j_dof[j, a] <= hi
+            if near:
+                G.cd[i, j] = _compliance(Z, W, c_dof[i], c_w[i], c_n[i], j_dof[j], j_w[j], j_n[j])
+                H.cd[i, j] = _compliance(Z, W, j_dof[j], j_w[j], j_n[j], c_dof[i], c_w[i], c_n[i])
+            else:
+                G.cd[i, j] = 0.0
+                H.cd[i, j] = 0.0
+    for i in range(P):
+        for k2 in range(i, P):
+            if on[i] and on[k2]:
+                G.cc[i, k2] = H.cc[k2, i]
+                G.cc[k2, i] = H.cc[k2, i]
+
+
+@nb.njit(cache=True)
+def _update_band(cat, us, sc, m, geo, jel):
+    """u = u* + sum_j lambda_j K_eff^-1 b_j, in place on the predictor u* (not read again)."""
+    Z, Zr = cat.Z, cat.Zr
+    W = Z.shape[1] - 1
+    c_dof, c_w, c_n = geo[4], geo[5], geo[6]
+    j_dof, j_w, j_n = jel
+    kind, eid, lam = sc.kind, sc.eid, sc.lam
+    n = us.size
+    for r in range(m):
+        lr = lam[r]
+        if lr == 0.0:
+            continue
+        el = eid[r]
+        nel = c_n[el] if kind[r] == 0 else j_n[el]
+        for a in range(nel):
+            col = c_dof[el, a] if kind[r] == 0 else j_dof[el, a]
+            wgt = (c_w[el, a] if kind[r] == 0 else j_w[el, a]) * lr
+            lo = max(0, col - W)
+            hi = min(n - 1, col + W)
+            zr = Zr[col]                      # Z[col - d, d]: the column above col, contiguous
+            for d in range(1, col - lo + 1):
+                us[col - d] += wgt * zr[d]
+            for k in range(col, hi + 1):
+                us[k] += wgt * Z[col, k - col]
+
+
+@nb.njit(cache=True)
+def _advance(cat, state, us, nc, dt, gamma):
+    """End of the step u = u*, with the Newmark velocity and acceleration, and the next step's
+    history vectors in the same pass."""
+    a0, a1, a2, a3, a4, a5 = nc
+    u, v, acc, t1, t2 = state
+    alpha, beta_r = cat.alpha, cat.beta_r
+    for k in range(u.size):
+        anew = a0 * (us[k] - u[k]) - a2 * v[k] - a3 * acc[k]
+        v[k] += dt * ((1.0 - gamma) * acc[k] + gamma * anew)
+        acc[k] = anew
+        u[k] = us[k]
+        _history(k, u, v, acc, alpha, beta_r, a0, a1, a2, a3, a4, a5, t1, t2)
+
+
+@nb.njit(cache=True)
+def _record(step, st, pa, ps, cs, geo, u, sc, m, out, delta0, law, nc):
+    """Each pantograph's end of step under its contact force (the lift force where it is not
+    on the line: held at rest), and the contact force and height of those on the line."""
+    force, height, pan = out[0], out[1], out[2]
+    cdof, cw_, z0 = geo[1], geo[2], geo[3]
+    kind, eid, lam = sc.kind, sc.eid, sc.lam
+    for i in range(cs.on.size):
+        fc = 0.0
+        if cs.on[i]:
+            for r in range(m):
+                if kind[r] == 0 and eid[r] == i:
+                    fc = lam[r]
+        else:
+            fc = pa.F_lift[0, i]   # not yet on (or past) the line: held at rest
+        pantograph_correct(0, i, fc, pa, ps, pan, step, nc, st.dt, st.gamma)
+        if cs.on[i]:
+            force[i, step] = fc
+            hgt = z0[i]
+            for a in range(4):
+                if cdof[i, a] >= 0:
+                    hgt += cw_[i, a] * u[cdof[i, a]]
+            height[i, step] = hgt
+            contact_advance(i, cs.gap[i], cs.delta_prev, cs.v_imp, cs.dlin, delta0, st.dt, law.v_min)
+
+
+@nb.njit(cache=True)
+def integrate(cat, wire, dr, sup_dof, pa, line, law, st):
+    """Returns force, height, pan, sup, slack_steps, max_iter_used and unconverged (steps
+    that reached ``st.max_iter`` iterations with the active set or the Newton point still
+    moving: accepted as they stand, not the exact implicit step).
+
+    ``cat`` the catenary (``Catenary``), ``wire`` its contact wire (``ContactWire``), ``dr``
+    its droppers (``DropperTable``), ``sup_dof`` the DOFs whose uplift is recorded; the
+    pantographs as linear forms (``pantograph.PantographArrays``, one variant), ``line`` where
+    they run (``timestep.Line``: ``irr`` raises the wire, less penetration), ``law`` the
+    contact law (``contact.ContactLaw``), ``st`` the stepping (``timestep.Stepping``).
+
+    ``cat.Cb``: the discrete dampers' matrix C_d by diagonals (seed 000's simplified stitch),
+    the non-Rayleigh part of C (K_eff holds a1 C_d already); its predictor term C_d x2 is added
+    to the history's product; a (0, n) array: none, and the step is the Rayleigh-only one
+    unchanged.
+
+    ``cat.Z``: the band of K_eff^-1 by rows (``Z[i, k]`` = entry (i, i + k)); ``cat.Zr`` the
+    same band by columns (``Zr[j, d]`` = entry (j - d, j)), so that the update of the DOFs
+    before a force's DOF reads one contiguous row instead of one cache line per DOF. Each u*
+    entry receives its terms in the order it always did (the order across entries is free),
+    so the result is unchanged bit for bit."""
+    Z = cat.Z
+    n = cat.Mb.shape[1]
+    W = Z.shape[1] - 1
+    P = pa.Mp.shape[1]
+    S = pa.Mp.shape[2]
+    nd = dr.cw.size
+    dt, nsteps = st.dt, st.nsteps
+    nc = newmark_constants(dt, st.beta, st.gamma)
+    a0, a1, a2, a3, a4, a5 = nc
+
+    state = (np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n))   # u, v, a, t1, t2
+    us = np.zeros(n)
+    r1 = np.zeros(n)
+    x2 = np.zeros(n if cat.Cb.shape[0] > 0 else 0)
+    ps = PantographState(np.zeros((1, P, S)), np.zeros((1, P, S)), np.zeros((1, P, S)), np.zeros((1, P, S)))
+    rp = np.zeros(S)
+    force = np.zeros((P, nsteps + 1))
+    height = np.zeros((P, nsteps + 1))
+    pan = np.zeros((P, S, nsteps + 1))
+    sup = np.zeros((sup_dof.size, nsteps + 1))
+    out = (force, height, pan)
+    slack_steps = 0
+    max_iter_used = 0
+    unconverged = 0
+
+    # static penetration so that the contact force equals the lift force at rest
+    delta0 = np.zeros(P)
+    for i in range(P):
+        delta0[i] = static_penetration(law.law, law.kc, law.expo, pa.F_lift[0, i])
+        force[i, 0] = pa.F_lift[0, i] if line.x_start[i] >= 0.0 else 0.0
+    # Newton linearisation point of each contact: dlin
+    cs = Contacts(np.zeros(P, np.bool_), np.ones(P, np.bool_), np.zeros(P), pa.head[0], delta0.copy(),
+                  delta0.copy(), np.full(P, law.v_min), np.zeros(P))
+    # every predicted dropper force is exact here: no lower bound, no product to evaluate on demand
+    d_off = np.zeros(nd)
+    ds = Droppers(np.zeros(nd, np.bool_), dr.ratio, np.zeros(nd), d_off, np.zeros(nd), np.zeros(nd),
+                  np.ones(nd, np.bool_), d_off, np.zeros((nd, 0)), np.zeros(0), dr.T0, dr.k)
+    maxm = P + nd
+    sc = Scratch(np.zeros(maxm, np.int64), np.zeros(maxm, np.int64), np.zeros((maxm, maxm)), np.zeros(maxm),
+                 np.zeros(maxm), np.zeros(nd), np.zeros(2))
+    # each contact as (DOFs, weights, count): this step's contact-wire element, fixed DOFs left out
+    geo = (np.zeros(P, np.int64), np.zeros((P, 4), np.int64), np.zeros((P, 4)), np.zeros(P),
+           np.zeros((P, 4), np.int64), np.zeros((P, 4)), np.zeros(P, np.int64))
+    jel = _dropper_elements(Z, W, dr)
     Gcd = np.zeros((P, nd))     # contact row, dropper column; also the dropper's row
-    Hcd = np.zeros((P, nd))     # contact i's penetration under dropper j: G(j, i)
-    u_top = np.zeros(nd)
-    u_cw = np.zeros(nd)
-    exact = np.ones(nd, np.bool_)
-    no_U = np.zeros((nd, 0))
-    no_g = np.zeros(0)
+    G = Blocks(np.zeros((P, P)), Gcd, Gcd, jel[3])
+    H = Blocks(np.zeros((P, P)), np.zeros((P, nd)), Gcd, jel[4])   # H.cd: contact i under dropper j, G(j, i)
+    jel = (jel[0], jel[1], jel[2])
 
     # the predictor's history vectors t1 (M part) and t2 (K part) of the state at the start
     # of the step; each step's update computes the next step's in the same pass
+    u, v, acc, t1, t2 = state
     for k in range(n):
-        _history(k, u, v, acc, alpha, beta_r, a0, a1, a2, a3, a4, a5, t1, t2)
+        _history(k, u, v, acc, cat.alpha, cat.beta_r, a0, a1, a2, a3, a4, a5, t1, t2)
     for step in range(1, nsteps + 1):
-        t = step * dt
-        # ---------------- catenary predictor
-        dia_matvec2(Mb, t1, Kb, t2, r1)
-        if has_cd:   # + C_d x2, x2 = a1 u + a4 v + a5 a of the state at the start of the step
-            for k in range(n):
-                x2[k] = a1 * u[k] + a4 * v[k] + a5 * acc[k]
-            dia_matvec_add(Cb, x2, r1)
-        ldl_solve(Lf, df, r1, us)
-        # droppers as Kelvin-Voigt elements (k, c): with the Newmark velocity, the force
-        # T0 + k e + c e' at the end of the step is keff_j e + off_j in the extension e
-        for j in range(nd):
-            e0 = -u[d_cw[j]]
-            v0 = -v[d_cw[j]]
-            acc0 = -acc[d_cw[j]]
-            if d_top[j] >= 0:
-                e0 += u[d_top[j]]
-                v0 += v[d_top[j]]
-                acc0 += acc[d_top[j]]
-            d_keff[j] = d_k[j] + a1 * d_c[j]
-            d_off[j] = d_T0[j] - d_c[j] * (a1 * e0 + a4 * v0 + a5 * acc0)
-            u_cw[j] = us[d_cw[j]]
-            u_top[j] = us[d_top[j]] if d_top[j] >= 0 else 0.0
-        # ---------------- pantograph predictors and contact geometry
-        for i in range(P):
-            pantograph_predict(i, n_stage[i], Mp, Cp, Kinv_p, F_lift, cvec, kb, cb, zb, zbd, step,
-                               z, zd, zdd, zs, rp, a0, a1, a2, a3, a4, a5)
-            xp = x_start[i] + speed * t
-            on[i] = xp >= 0.0 and xp <= x_end
-            if not on[i]:
-                continue
-            e = locate(xp, cw_x, elem[i], cw_[i])
-            elem[i] = e
-            cdof[i, 0] = cw_w[e]
-            cdof[i, 1] = cw_t[e]
-            cdof[i, 2] = cw_w[e + 1]
-            cdof[i, 3] = cw_t[e + 1]
-            z0[i] = cw_[i, 0] * cw_w0[e] + cw_[i, 1] * cw_t0[e] + cw_[i, 2] * cw_w0[e + 1] + cw_[i, 3] * cw_t0[e + 1]
-            q = 0.0
-            c_n[i] = 0
-            for a in range(4):
-                if cdof[i, a] >= 0:
-                    q += cw_[i, a] * us[cdof[i, a]]
-                    c_dof[i, c_n[i]] = cdof[i, a]
-                    c_w[i, c_n[i]] = cw_[i, a]
-                    c_n[i] += 1
-            gstar[i] = delta0[i] + contact_point(i, n_stage[i], cvec, zs) - z0[i] - q
-            if irr.shape[1] > 0:
-                gstar[i] -= irr[i, step]
-        for i in range(P):
-            if not on[i]:
-                continue
-            for k2 in range(P):
-                if on[k2]:
-                    Hcc[i, k2] = _compliance(Z, W, c_dof[k2], c_w[k2], c_n[k2], c_dof[i], c_w[i], c_n[i])
-            lo = n                   # droppers with no DOF within the band of the contact's
-            hi = -1                  # see none of it: their compliances are exactly 0.0
-            for a in range(c_n[i]):
-                lo = min(lo, c_dof[i, a] - W)
-                hi = max(hi, c_dof[i, a] + W)
-            for j in range(nd):
-                near = False
-                for a in range(j_n[j]):
-                    near = near or lo <= j_dof[j, a] <= hi
-                if near:
-                    Gcd[i, j] = _compliance(Z, W, c_dof[i], c_w[i], c_n[i], j_dof[j], j_w[j], j_n[j])
-                    Hcd[i, j] = _compliance(Z, W, j_dof[j], j_w[j], j_n[j], c_dof[i], c_w[i], c_n[i])
-                else:
-                    Gcd[i, j] = 0.0
-                    Hcd[i, j] = 0.0
-        for i in range(P):
-            for k2 in range(i, P):
-                if on[i] and on[k2]:
-                    Gcc[i, k2] = Hcc[k2, i]
-                    Gcc[k2, i] = Hcc[k2, i]
-        # ---------------- active-set / Newton loop (every predicted dropper force is exact
-        # here: no lower bound, no product to evaluate on demand)
-        m, it, unconv, _ = settle(
-            on, in_contact, gstar, head, dlin, delta_prev, v_imp, ddel,
-            law, kc, expo, restitution, dt,
-            slack, d_ratio, d_keff, d_off, u_top, u_cw, exact, d_off, no_U, no_g, d_T0, d_k,
-            Gcc, Gcd, Gcd, Gdd, Hcc, Hcd, Gcd, Hdd,
-            kind, eid, A, rhs, lam, fsum, damp, max_iter)
+        _predict(cat, dr, state, ds, us, r1, x2, nc)
+        _geometry(step, dt, wire, line, pa, ps, geo, cs, us, delta0, rp, nc)
+        _contact_blocks(Z, W, n, cs.on, geo, jel, G, H)
+        m, it, unconv, _ = settle(cs, law, dt, ds, G, H, sc, st.max_iter)
         if unconv:
             unconverged += 1
         if it > max_iter_used:
             max_iter_used = it
-        # ---------------- update (in place on the predictor u*, which is not read again)
-        for r in range(m):
-            lr = lam[r]
-            if lr == 0.0:
-                continue
-            el = eid[r]
-            nel = c_n[el] if kind[r] == 0 else j_n[el]
-            for a in range(nel):
-                col = c_dof[el, a] if kind[r] == 0 else j_dof[el, a]
-                wgt = (c_w[el, a] if kind[r] == 0 else j_w[el, a]) * lr
-                lo = max(0, col - W)
-                hi = min(n - 1, col + W)
-                zr = Zr[col]                      # Z[col - d, d]: the column above col, contiguous
-                for d in range(1, col - lo + 1):
-                    us[col - d] += wgt * zr[d]
-                for k in range(col, hi + 1):
-                    us[k] += wgt * Z[col, k - col]
-        for k in range(n):
-            anew = a0 * (us[k] - u[k]) - a2 * v[k] - a3 * acc[k]
-            v[k] += dt * ((1.0 - nb_gamma) * acc[k] + nb_gamma * anew)
-            acc[k] = anew
-            u[k] = us[k]
-            _history(k, u, v, acc, alpha, beta_r, a0, a1, a2, a3, a4, a5, t1, t2)
+        _update_band(cat, us, sc, m, geo, jel)
+        _advance(cat, state, us, nc, dt, st.gamma)
         nslack = 0
         for j in range(nd):
-            if slack[j]:
+            if ds.slack[j]:
                 nslack += 1
         if nslack > 0:
             slack_steps += 1
-        for i in range(P):
-            ns = n_stage[i]
-            fc = 0.0
-            if on[i]:
-                for r in range(m):
-                    if kind[r] == 0 and eid[r] == i:
-                        fc = lam[r]
-            else:
-                fc = F_lift[i]   # not yet on (or past) the line: held at rest
-            pantograph_correct(i, ns, fc, zs, Kc, z, zd, zdd, pan, step, a0, a2, a3, dt, nb_gamma)
-            if on[i]:
-                force[i, step] = fc
-                hgt = z0[i]
-                for a in range(4):
-                    if cdof[i, a] >= 0:
-                        hgt += cw_[i, a] * u[cdof[i, a]]
-                height[i, step] = hgt
-                contact_advance(i, ddel[i], delta_prev, v_imp, dlin, delta0, dt, v_min)
+        _record(step, st, pa, ps, cs, geo, u, sc, m, out, delta0, law, nc)
         for s in range(sup_dof.size):
             sup[s, step] = u[sup_dof[s]]
     return force, height, pan, sup, slack_steps, max_iter_used, unconverged

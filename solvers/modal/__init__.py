@@ -17,7 +17,8 @@ import numpy as np
 from ..step import excitation, pantograph, results
 from . import cache as modal_cache, kernel as modal_kernel
 from ..step.active_set import MAX_ITERATIONS
-from ..step.contact import HUNT_CROSSLEY, PENALTY
+from ..step.contact import contact_law
+from ..step.timestep import Line, Stepping
 from ..memo import bounded_lru
 from .basis import ARRAYS as BASIS_ARRAYS, ModalBasis, load_or_compute
 from .structure import Structure, overhead
@@ -180,25 +181,20 @@ def run_variants(prep: Prepared, variants: list[list[PantographParams]], contact
     flat = [p for v in variants for p in (list(v) * P if len(v) == 1 else list(v))]
     if len(flat) != P * len(variants):
         raise ValueError(f"every variant needs 1 or {P} pantograph definitions")
-    pa = pantograph.newmark_arrays(flat, len(flat), dt, run.newmark_beta, run.newmark_gamma)
-    B, S = len(variants), pa.Mp.shape[1]
-    Mp, Cp, Kinv = (a.reshape(B, P, S, S) for a in (pa.Mp, pa.Cp, pa.Kinv))
-    F_lift, n_stage, head = pa.F_lift.reshape(B, P), pa.n_stage.reshape(B, P), pa.head.reshape(B, P)
-    cvec, Kc, kb, cb = (a.reshape(B, P, S) for a in (pa.contact, pa.Kc, pa.base_k, pa.base_c))
+    B = len(variants)
     T = end_time if end_time is not None else results.end_time(s, run)
     nsteps = int(round(T / dt))
+    pa = pantograph.pantograph_arrays(flat, len(flat), dt, run.newmark_beta, run.newmark_gamma, nsteps, B)
     x_start = -run.spacing * np.arange(P, dtype=float)
-    zb, zbd = (a.reshape(B, P, a.shape[1]) for a in pantograph.base_arrays(flat, len(flat), dt, nsteps))
     irr = excitation.contact_irregularity(run.irregularity, x_start, run.speed, dt, nsteps)
-    law = PENALTY if contact.law == "penalty" else HUNT_CROSSLEY
     force, height, stages, sup, slack_steps, iters, unconverged, n_exact = modal_kernel.integrate(
-        b.omega2, b.damping, b.Ud, prep.Ud32, prep.ud_norm, s.dropper_T0, s.dropper_k, s.dropper_ratio, float(s.beta),
-        b.Uc, b.damp_s, prep.Wd, prep.Hc, prep.HUc, prep.WHUc, prep.HUd,
-        b.phi_cw, s.cw_x, b.cw_rows, s.cw_w0, s.cw_t0, prep.R_e, prep.G_cd, prep.Gf_cd, prep.Gf_dd, b.phi_s, prep.R_sc, prep.R_sd,
-        Mp, Cp, Kinv, F_lift, x_start, n_stage,
-        cvec, Kc, head, kb, cb, zb, zbd, irr,
-        law, contact.stiffness, contact.exponent, contact.restitution, contact.min_impact_velocity,
-        dt, nsteps, run.speed, run.newmark_beta, run.newmark_gamma, s.length, int(max_iterations))
+        modal_kernel.Modes(b.omega2, b.damping, b.Uc, b.damp_s, prep.Wd, prep.Hc, prep.HUc, prep.WHUc, prep.HUd),
+        modal_kernel.DropperModes(b.Ud, prep.Ud32, prep.ud_norm, s.dropper_T0, s.dropper_k, s.dropper_ratio,
+                                  float(s.beta)),
+        modal_kernel.WireModes(b.phi_cw, s.cw_x, b.cw_rows, s.cw_w0, s.cw_t0, prep.R_e, prep.G_cd, prep.Gf_cd,
+                               prep.Gf_dd),
+        modal_kernel.SupportModes(b.phi_s, prep.R_sc, prep.R_sd), pa, Line(x_start, run.speed, s.length, irr),
+        contact_law(contact), Stepping(dt, nsteps, run.newmark_beta, run.newmark_gamma, int(max_iterations)))
     out = []
     for v in range(B):
         res = result(force[v], height[v], stages[v], sup[v], x_start, run, s.cw_x, s.cw_w0, s.support_x,

@@ -40,14 +40,126 @@ G = b^T (Phi K^-1 Phi^T + R) b, one number per pair (the loop's G and H blocks a
 """
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba as nb
 import numpy as np
 
-from ..step.active_set import MAX_ITERATIONS, entry, settle
+from ..step.active_set import Blocks, Contacts, Droppers, Scratch, entry, settle
 from ..step.contact import contact_advance, locate, static_penetration
-from ..step.pantograph import contact_point, pantograph_correct, pantograph_predict
+from ..step.pantograph import PantographState, contact_point, pantograph_correct, pantograph_predict
 from ..step.timestep import newmark_constants
 from ..step.vectors import FAST, axpy, dot, dot3, matvec, matvec4
+
+
+class Modes(NamedTuple):
+    """The modal structure: squared frequencies ``w2`` and modal damping ``delta`` (D diagonal),
+    the discrete dampers' rows ``Uc`` (nr, m) with their dampings ``damp_s`` and the Woodbury
+    blocks ``Wd``, ``Hc`` = Uc Dh^-1 Uc^T, ``HUc``, ``WHUc`` (nr, ncw) and ``HUd`` (nr, nd)
+    (nr = 0: none)."""
+
+    w2: np.ndarray
+    delta: np.ndarray
+    Uc: np.ndarray
+    damp_s: np.ndarray
+    Wd: np.ndarray
+    Hc: np.ndarray
+    HUc: np.ndarray
+    WHUc: np.ndarray
+    HUd: np.ndarray
+
+
+class DropperModes(NamedTuple):
+    """The droppers in modal coordinates: extension rows ``Ud`` (nd, m) and their float32 copy
+    ``Ud32`` with row norms ``ud_norm`` (the screen; (0, m): none), static forces ``T0``,
+    stiffnesses ``k``, compression/tension stiffness ``ratio`` and the Rayleigh ``beta``."""
+
+    Ud: np.ndarray
+    Ud32: np.ndarray
+    ud_norm: np.ndarray
+    T0: np.ndarray
+    k: np.ndarray
+    ratio: np.ndarray
+    beta: float
+
+
+class WireModes(NamedTuple):
+    """The contact wire: mode shapes at its DOFs ``phi_cw`` (ncw, m), node abscissae ``x``,
+    each node's (displacement, rotation) row of phi_cw ``rows`` (-1: fixed), static values
+    ``w0``, ``t0``, the residual flexibility per element ``R_e`` and the residual compliances
+    to the droppers ``G_cd``, ``Gf_cd`` (ncw, nd) and between droppers ``Gf_dd``."""
+
+    phi_cw: np.ndarray
+    x: np.ndarray
+    rows: np.ndarray
+    w0: np.ndarray
+    t0: np.ndarray
+    R_e: np.ndarray
+    G_cd: np.ndarray
+    Gf_cd: np.ndarray
+    Gf_dd: np.ndarray
+
+
+class SupportModes(NamedTuple):
+    """The supports whose uplift is recorded: mode shapes ``phi_s`` (ns, m) and residual
+    flexibility to the contact wire ``R_sc`` (ns, ncw) and to the droppers ``R_sd`` (ns, nd)."""
+
+    phi_s: np.ndarray
+    R_sc: np.ndarray
+    R_sd: np.ndarray
+
+
+class Geometry(NamedTuple):
+    """This step's contact geometry, shared by the variants (P each): element ``elem``, static
+    height ``z0``, ``on`` the line, rows ``nrow`` and Hermite weights ``nw`` (P, 4), shape
+    ``psi`` (P, m), damper rows ``hc``, ``whc`` (P, nr) and the compliances ``gcc`` (P, P),
+    ``gdc``, ``gdcf`` (P, nd)."""
+
+    elem: np.ndarray
+    z0: np.ndarray
+    on: np.ndarray
+    nrow: np.ndarray
+    nw: np.ndarray
+    psi: np.ndarray
+    hc: np.ndarray
+    whc: np.ndarray
+    gcc: np.ndarray
+    gdc: np.ndarray
+    gdcf: np.ndarray
+
+
+class Variants(NamedTuple):
+    """The state of the B variants: modal q, q', q'', predictor ``pr``, history ``hv``, dropper
+    vector ``gv`` (and float32 ``gv32``, norm ``gnorm``), predicted dropper forces ``fstar``
+    (exact where ``fex``) and their lower bound ``flow``; per contact the static penetration
+    ``delta0``, ``delta_prev``, ``v_imp``, ``closed``, ``dlin``, ``gap``, ``gstar``, ``ystar``;
+    ``slack`` droppers; counters ``n_exact``, ``slack_steps``, ``max_iter``, ``unconverged``."""
+
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    pr: np.ndarray
+    hv: np.ndarray
+    gv: np.ndarray
+    gv32: np.ndarray
+    gnorm: np.ndarray
+    fstar: np.ndarray
+    flow: np.ndarray
+    fex: np.ndarray
+    delta0: np.ndarray
+    delta_prev: np.ndarray
+    v_imp: np.ndarray
+    closed: np.ndarray
+    dlin: np.ndarray
+    gap: np.ndarray
+    gstar: np.ndarray
+    ystar: np.ndarray
+    slack: np.ndarray
+    n_exact: np.ndarray
+    slack_steps: np.ndarray
+    max_iter: np.ndarray
+    unconverged: np.ndarray
+
 
 # rigorous bound of the single-precision product: inputs rounded (2u), products (u), any
 # summation order of m terms (gamma_{m-1}); with |sum a_k x_k| <= |a| |x| and a factor 2 of
@@ -163,10 +275,12 @@ def _dropper_vector(pr, hv, kfac, beta_d, gv, gv32):
 
 
 @nb.njit(cache=True, fastmath=FAST)
-def _advance(q, qd, qdd, pr, hv, gv, gv32, fv, ik, c_q, c_v, c_a, a0, a1, a2, a3, a4, a5, dt, gamma,
-             kfac, beta_d):
+def _advance(q, qd, qdd, pr, hv, gv, gv32, fv, ik, diag, nc, dt, gamma, kfac, beta_d):
     """End of the step, q = q* + Dh^-1 F, and in the same pass the next step's diagonal
-    predictor q* and history h, with its dropper vector gv; returns |gv|."""
+    predictor q* = c_q q + c_v q' + c_a q'' (``diag`` = (c_q, c_v, c_a)) and history h, with its
+    dropper vector gv; returns |gv|."""
+    a0, a1, a2, a3, a4, a5 = nc
+    c_q, c_v, c_a = diag
     gn2 = 0.0
     for k in range(q.size):
         qn = pr[k] + ik[k] * fv[k]
@@ -186,276 +300,300 @@ def _advance(q, qd, qdd, pr, hv, gv, gv32, fv, ik, c_q, c_v, c_a, a0, a1, a2, a3
     return np.sqrt(gn2)
 
 
-@nb.njit(cache=True, nogil=True)
-def integrate(w2, delta, Ud, Ud32, ud_norm, d_T0, d_k, d_ratio, beta_d,
-              Uc, damp_s, Wd, Hc, HUc, WHUc, HUd,
-              phi_cw, cw_x, cw_rows, cw_w0, cw_t0, R_e, G_cd, Gf_cd, Gf_dd,
-              phi_s, R_sc, R_sd,
-              Mp, Cp, Kinv_p, F_lift, x_start, n_stage,
-              cvec, Kc, head, kb, cb, zb, zbd, irr,
-              law, kc, expo, restitution, v_min,
-              dt, nsteps, speed, nb_beta, nb_gamma, x_end, max_iter=MAX_ITERATIONS):
-    """B variants -- pantograph sets Mp[b], Cp[b], Kinv_p[b], F_lift[b], n_stage[b] (each
-    (P, ...)) on the same structure, speed, contact law and time step -- stepped together.
-    The variants share the contact geometry of each step (same positions) and the dropper
-    screen is one blocked product for all of them; everything else is each variant's own,
-    so every variant's result is the one it gets alone (B = 1), to round-off of the product
-    order inside the screen, whose decisions are exact anyway. Per variant, as
-    ``newmark.integrate``: slack steps, the most iterations of a step, and the steps that
-    reached ``max_iter`` unconverged. Each variant's pantographs as linear forms (``cvec``,
-    ``Kc``, ``head``, ``kb``, ``cb`` (B, P, ...), base motion ``zb``, ``zbd`` (B, P, n)) and the
-    contact wire's height offset ``irr`` (P, n) at each step's contact points, as
-    ``newmark.integrate``."""
-    nm = w2.size
-    nr = Uc.shape[0]
-    B = Mp.shape[0]
-    P = Mp.shape[1]
-    S = Mp.shape[2]
-    nd = d_T0.size
-    ns = phi_s.shape[0]
-    a0, a1, a2, a3, a4, a5 = newmark_constants(dt, nb_beta, nb_gamma)
-    ik = 1.0 / (w2 + a0 + a1 * delta)
-    kfac = 1.0 + a1 * beta_d          # keff_j = kfac k_j
-    eps_fac = 2.0 * (nm + 2) * U32 / (1.0 - (nm + 2) * U32)
-    c_q = ik * (a0 + a1 * delta)      # diagonal predictor: q* = c_q q + c_v q' + c_a q''
-    c_v = ik * (a2 + a4 * delta)
-    c_a = ik * (a3 + a5 * delta)
-
-    # ---- state of each variant
-    q = np.zeros((B, nm))
-    qd = np.zeros((B, nm))
-    qdd = np.zeros((B, nm))
-    pr = np.zeros((B, nm))         # predictor q* of the coming step (zero state: zero)
-    hv = np.zeros((B, nm))         # Newmark history h = a1 q + a4 q' + a5 q''
-    gv = np.zeros((B, nm))         # (1 + a1 beta) q* - beta h: dropper force per unit k
-    gv32 = np.zeros((B, nm), np.float32)
-    gnorm = np.zeros(B)
-    fstar = np.zeros((B, nd))      # predicted dropper forces F*_j (exact where fex)
-    flow = np.zeros((B, nd))       # lower bound of F*_j from the single-precision screen
-    fex = np.zeros((B, nd), np.bool_)
-    screen = Ud32.shape[0] == nd and nd > 0
-    n_exact = np.zeros(B, np.int64)
-    z = np.zeros((B, P, S))
-    zd = np.zeros((B, P, S))
-    zdd = np.zeros((B, P, S))
-    zs = np.zeros((B, P, S))
-    force = np.zeros((B, P, nsteps + 1))
-    height = np.zeros((B, P, nsteps + 1))
-    pan = np.zeros((B, P, S, nsteps + 1))
-    sup = np.zeros((B, ns, nsteps + 1))
-    slack_steps = np.zeros(B, np.int64)
-    max_iter_used = np.zeros(B, np.int64)
-    unconverged = np.zeros(B, np.int64)
+@nb.njit(cache=True)
+def _variants(B, P, S, nm, nd, ns, nsteps, pa, line, law):
+    """Every variant at rest in its reference state, and its output histories."""
     delta0 = np.zeros((B, P))
+    force = np.zeros((B, P, nsteps + 1))
     for b in range(B):
         for i in range(P):
-            delta0[b, i] = static_penetration(law, kc, expo, F_lift[b, i])
-            force[b, i, 0] = F_lift[b, i] if x_start[i] >= 0.0 else 0.0
-    delta_prev = delta0.copy()
-    v_imp = np.full((B, P), v_min)
-    in_contact = np.ones((B, P), np.bool_)
-    slack = np.zeros((B, nd), np.bool_)
-    dlin = delta0.copy()
-    ddel = np.zeros((B, P))
-    gstar = np.zeros((B, P))
-    ystar = np.zeros((B, P))
+            delta0[b, i] = static_penetration(law.law, law.kc, law.expo, pa.F_lift[b, i])
+            force[b, i, 0] = pa.F_lift[b, i] if line.x_start[i] >= 0.0 else 0.0
+    vs = Variants(np.zeros((B, nm)), np.zeros((B, nm)), np.zeros((B, nm)), np.zeros((B, nm)), np.zeros((B, nm)),
+                  np.zeros((B, nm)), np.zeros((B, nm), np.float32), np.zeros(B), np.zeros((B, nd)), np.zeros((B, nd)),
+                  np.zeros((B, nd), np.bool_), delta0, delta0.copy(), np.full((B, P), law.v_min),
+                  np.ones((B, P), np.bool_), delta0.copy(), np.zeros((B, P)), np.zeros((B, P)), np.zeros((B, P)),
+                  np.zeros((B, nd), np.bool_), np.zeros(B, np.int64), np.zeros(B, np.int64), np.zeros(B, np.int64),
+                  np.zeros(B, np.int64))
+    ps = PantographState(np.zeros((B, P, S)), np.zeros((B, P, S)), np.zeros((B, P, S)), np.zeros((B, P, S)))
+    out = (force, np.zeros((B, P, nsteps + 1)), np.zeros((B, P, S, nsteps + 1)), np.zeros((B, ns, nsteps + 1)))
+    return vs, ps, out
 
-    # ---- contact geometry of the step, shared by the variants
-    elem = np.zeros(P, np.int64)
-    z0 = np.zeros(P)
-    on = np.zeros(P, np.bool_)
-    nrow = np.zeros((P, 4), np.int64)
-    nw = np.zeros((P, 4))
-    psi = np.zeros((P, nm))
-    hc = np.zeros((P, nr))
-    whc = np.zeros((P, nr))
-    gcc = np.zeros((P, P))         # contact-contact compliance
-    gdc = np.zeros((P, nd))
-    gdcf = np.zeros((P, nd))
 
-    # ---- scratch, reused by one variant after the other
-    fv = np.zeros(nm)              # modal force of this step's corrections
-    y1 = np.zeros(nr)
-    tt = np.zeros(nr)
-    sst = np.zeros(nr)
-    tmp = np.zeros(nr)
-    acc = np.zeros(nr)
-    coef = np.zeros(nr)
-    rp = np.zeros(S)
-    maxm = P + nd
-    kind = np.zeros(maxm, np.int64)
-    eid = np.zeros(maxm, np.int64)
-    A = np.zeros((maxm, maxm))
-    rhs = np.zeros(maxm)
-    lam = np.zeros(maxm)
-    fcol = np.zeros(nd)
-    damp = np.zeros(2)
-    keff_d = kfac * d_k            # effective stiffness of each dropper
-    no_ext = np.zeros(nd)          # the predicted extension is inside F*_j
-
-    for step in range(1, nsteps + 1):
-        t = step * dt
-        # ---------------- contact geometry (positions are the same for every variant)
-        for i in range(P):
-            xp = x_start[i] + speed * t
-            on[i] = xp >= 0.0 and xp <= x_end
-            if not on[i]:
-                continue
-            e = locate(xp, cw_x, elem[i], nw[i])
-            elem[i] = e
-            nrow[i, 0] = cw_rows[e, 0]
-            nrow[i, 1] = cw_rows[e, 1]
-            nrow[i, 2] = cw_rows[e + 1, 0]
-            nrow[i, 3] = cw_rows[e + 1, 1]
-            z0[i] = nw[i, 0] * cw_w0[e] + nw[i, 1] * cw_t0[e] + nw[i, 2] * cw_w0[e + 1] + nw[i, 3] * cw_t0[e + 1]
-            g = _shape(phi_cw, nrow[i], nw[i], ik, psi[i])
-            for j in range(nd):
-                gdc[i, j] = 0.0
-                gdcf[i, j] = 0.0
-            for a in range(4):
-                ra = nrow[i, a]
-                if ra >= 0:
-                    wa = nw[i, a]
-                    for j in range(nd):
-                        gdc[i, j] += wa * G_cd[ra, j]
-                        gdcf[i, j] += wa * Gf_cd[ra, j]
-            if nr > 0:
-                _cw_combine(HUc, nrow[i], nw[i], hc[i])
-                _cw_combine(WHUc, nrow[i], nw[i], whc[i])
-                g -= dot(hc[i], whc[i])
-            for a in range(4):
-                for c in range(4):
-                    g += nw[i, a] * nw[i, c] * R_e[e, a, c]
-            gcc[i, i] = g
-        for i in range(P):
-            for k2 in range(i + 1, P):
-                if on[i] and on[k2]:
-                    gcc[i, k2] = dot3(psi[i], psi[k2], ik)
-                    if nr > 0:
-                        gcc[i, k2] -= dot(hc[i], whc[k2])
-                    gcc[k2, i] = gcc[i, k2]
-        # ---------------- modal predictor q* = K^-1 r: its diagonal part came with the last
-        # update (``_advance``); the discrete dampers add their Woodbury part here
+@nb.njit(cache=True)
+def _geometry(step, dt, line, md, wire, ik, geo):
+    """The contact geometry of the step (positions are the same for every variant): each
+    contact's element, rows, weights and shape psi, and the compliances of the contacts with
+    themselves, each other and the droppers."""
+    elem, z0, on, nrow, nw, psi, hc, whc, gcc, gdc, gdcf = geo
+    cw_rows, cw_w0, cw_t0, R_e = wire.rows, wire.w0, wire.t0, wire.R_e
+    nr = md.Uc.shape[0]
+    nd = gdc.shape[1]
+    P = on.size
+    t = step * dt
+    for i in range(P):
+        xp = line.x_start[i] + line.speed * t
+        on[i] = xp >= 0.0 and xp <= line.x_end
+        if not on[i]:
+            continue
+        e = locate(xp, wire.x, elem[i], nw[i])
+        elem[i] = e
+        nrow[i, 0] = cw_rows[e, 0]
+        nrow[i, 1] = cw_rows[e, 1]
+        nrow[i, 2] = cw_rows[e + 1, 0]
+        nrow[i, 3] = cw_rows[e + 1, 1]
+        z0[i] = nw[i, 0] * cw_w0[e] + nw[i, 1] * cw_t0[e] + nw[i, 2] * cw_w0[e + 1] + nw[i, 3] * cw_t0[e + 1]
+        g = _shape(wire.phi_cw, nrow[i], nw[i], ik, psi[i])
+        for j in range(nd):
+            gdc[i, j] = 0.0
+            gdcf[i, j] = 0.0
+        for a in range(4):
+            ra = nrow[i, a]
+            if ra >= 0:
+                wa = nw[i, a]
+                for j in range(nd):
+                    gdc[i, j] += wa * wire.G_cd[ra, j]
+                    gdcf[i, j] += wa * wire.Gf_cd[ra, j]
         if nr > 0:
-            for b in range(B):
-                prb, hvb = pr[b], hv[b]
-                for j in range(nr):
-                    y1[j] = dot(Uc[j], prb)
-                    tmp[j] = damp_s[j] * dot(Uc[j], hvb)       # S Uc h
-                matvec(Hc, tmp, tt)
-                for j in range(nr):
-                    tt[j] += y1[j]
-                matvec(Wd, tt, sst)
-                for j in range(nr):
-                    sst[j] = tmp[j] - sst[j]      # q* = pr + Dh^-1 Uc^T sst
-                    if sst[j] != 0.0:
-                        for k in range(nm):
-                            prb[k] += ik[k] * sst[j] * Uc[j, k]
-                gnorm[b] = _dropper_vector(prb, hvb, kfac, beta_d, gv[b], gv32[b])
-        # ---------------- predicted dropper forces of every variant
-        if screen:
-            # screen every dropper in single precision; a dropper whose force the bound
-            # cannot place on one side of zero gets its exact F*_j (``settle``)
-            _screen(Ud32, gv32, flow)
-            for b in range(B):
-                eps = eps_fac * gnorm[b]
-                for j in range(nd):
-                    flow[b, j] = (d_T0[j] + d_k[j] * flow[b, j]) - (d_k[j] * (eps * ud_norm[j] + 1e-30)
-                                                                     + 1e-12 * abs(d_T0[j]))
-                    fex[b, j] = False
-        elif nd > 0:
-            for b in range(B):
-                matvec4(Ud, gv[b], fstar[b], 0.0)
-                for j in range(nd):
-                    fstar[b, j] = d_T0[j] + d_k[j] * fstar[b, j]
-                    fex[b, j] = True
+            _cw_combine(md.HUc, nrow[i], nw[i], hc[i])
+            _cw_combine(md.WHUc, nrow[i], nw[i], whc[i])
+            g -= dot(hc[i], whc[i])
+        for a in range(4):
+            for c in range(4):
+                g += nw[i, a] * nw[i, c] * R_e[e, a, c]
+        gcc[i, i] = g
+    for i in range(P):
+        for k2 in range(i + 1, P):
+            if on[i] and on[k2]:
+                gcc[i, k2] = dot3(psi[i], psi[k2], ik)
+                if nr > 0:
+                    gcc[i, k2] -= dot(hc[i], whc[k2])
+                gcc[k2, i] = gcc[i, k2]
+
+
+@nb.njit(cache=True)
+def _damper_predictor(md, dm, ik, kfac, vs, wb):
+    """Modal predictor q* = K^-1 r: its diagonal part came with the last update (``_advance``);
+    the discrete dampers add their Woodbury part here, for every variant."""
+    Uc, damp_s, Hc, Wd = md.Uc, md.damp_s, md.Hc, md.Wd
+    y1, tt, sst, tmp = wb[0], wb[1], wb[2], wb[3]
+    nr = Uc.shape[0]
+    nm = ik.size
+    for b in range(vs.pr.shape[0]):
+        prb, hvb = vs.pr[b], vs.hv[b]
+        for j in range(nr):
+            y1[j] = dot(Uc[j], prb)
+            tmp[j] = damp_s[j] * dot(Uc[j], hvb)       # S Uc h
+        matvec(Hc, tmp, tt)
+        for j in range(nr):
+            tt[j] += y1[j]
+        matvec(Wd, tt, sst)
+        for j in range(nr):
+            sst[j] = tmp[j] - sst[j]      # q* = pr + Dh^-1 Uc^T sst
+            if sst[j] != 0.0:
+                for k in range(nm):
+                    prb[k] += ik[k] * sst[j] * Uc[j, k]
+        vs.gnorm[b] = _dropper_vector(prb, hvb, kfac, dm.beta, vs.gv[b], vs.gv32[b])
+
+
+@nb.njit(cache=True)
+def _dropper_forces(dm, eps_fac, vs):
+    """Predicted dropper forces of every variant: screened in single precision (a dropper whose
+    force the bound cannot place on one side of zero gets its exact F*_j in ``settle``), or
+    exact in double precision without the screen."""
+    d_T0, d_k, ud_norm = dm.T0, dm.k, dm.ud_norm
+    nd = d_T0.size
+    B = vs.gv.shape[0]
+    flow, fstar, fex = vs.flow, vs.fstar, vs.fex
+    if dm.Ud32.shape[0] == nd and nd > 0:
+        _screen(dm.Ud32, vs.gv32, flow)
         for b in range(B):
-            gvb, fsb, feb, slb = gv[b], fstar[b], fex[b], slack[b]
+            eps = eps_fac * vs.gnorm[b]
             for j in range(nd):
-                if slb[j] and not feb[j]:
-                    fsb[j] = d_T0[j] + d_k[j] * dot(Ud[j], gvb)
-                    feb[j] = True
-                    n_exact[b] += 1
-            # ------------ pantograph predictors and the contact gaps
-            for i in range(P):
-                pantograph_predict(i, n_stage[b, i], Mp[b], Cp[b], Kinv_p[b], F_lift[b], cvec[b], kb[b], cb[b],
-                                   zb[b], zbd[b], step, z[b], zd[b], zdd[b], zs[b], rp, a0, a1, a2, a3, a4, a5)
-                if on[i]:
-                    ystar[b, i] = dot(psi[i], pr[b])
-                    gstar[b, i] = delta0[b, i] + contact_point(i, n_stage[b, i], cvec[b], zs[b]) - z0[i] - ystar[b, i]
-                    if irr.shape[1] > 0:
-                        gstar[b, i] -= irr[i, step]
+                flow[b, j] = (d_T0[j] + d_k[j] * flow[b, j]) - (d_k[j] * (eps * ud_norm[j] + 1e-30)
+                                                                 + 1e-12 * abs(d_T0[j]))
+                fex[b, j] = False
+    elif nd > 0:
+        for b in range(B):
+            matvec4(dm.Ud, vs.gv[b], fstar[b], 0.0)
             for j in range(nd):
-                if d_ratio[j] >= 1.0:
-                    slb[j] = False
-            # ------------ active set / Newton
-            m, it, unconv, n_ex = settle(
-                on, in_contact[b], gstar[b], head[b], dlin[b], delta_prev[b], v_imp[b], ddel[b],
-                law, kc, expo, restitution, dt,
-                slb, d_ratio, keff_d, fsb, no_ext, no_ext, feb, flow[b], Ud, gvb, d_T0, d_k,
-                gcc, gdc, gdcf, Gf_dd, gcc, gdc, gdcf, Gf_dd,
-                kind, eid, A, rhs, lam, fcol, damp, max_iter)
-            n_exact[b] += n_ex
-            if unconv:
-                unconverged[b] += 1
-            if it > max_iter_used[b]:
-                max_iter_used[b] = it
-            # ------------ update: q = q* + Dh^-1 (F + Uc^T coef), F = sum lam Phi^T b
-            for k in range(nm):
-                fv[k] = 0.0
+                fstar[b, j] = d_T0[j] + d_k[j] * fstar[b, j]
+                fex[b, j] = True
+
+
+@nb.njit(cache=True)
+def _gaps(b, step, dm, line, pa, ps, geo, vs, rp, nc):
+    """Variant b before its solve: exact forces of its slack droppers, the pantograph
+    predictors and each contact's predicted penetration."""
+    gvb, fsb, feb, slb = vs.gv[b], vs.fstar[b], vs.fex[b], vs.slack[b]
+    for j in range(slb.size):
+        if slb[j] and not feb[j]:
+            fsb[j] = dm.T0[j] + dm.k[j] * dot(dm.Ud[j], gvb)
+            feb[j] = True
+            vs.n_exact[b] += 1
+    for i in range(geo.on.size):
+        pantograph_predict(b, i, pa, ps, step, rp, nc)
+        if geo.on[i]:
+            vs.ystar[b, i] = dot(geo.psi[i], vs.pr[b])
+            vs.gstar[b, i] = vs.delta0[b, i] + contact_point(b, i, pa, ps) - geo.z0[i] - vs.ystar[b, i]
+            if line.irr.shape[1] > 0:
+                vs.gstar[b, i] -= line.irr[i, step]
+    for j in range(slb.size):
+        if dm.ratio[j] >= 1.0:
+            slb[j] = False
+
+
+@nb.njit(cache=True)
+def _modal_force(md, dm, geo, sc, m, fv, wb):
+    """fv = F + Uc^T coef, F = sum lam Phi^T b: the modal force of this step's corrections
+    (the discrete dampers' Woodbury part in ``coef``)."""
+    kind, eid, lam = sc.kind, sc.eid, sc.lam
+    nr = md.Uc.shape[0]
+    acc, coef = wb[4], wb[5]
+    for k in range(fv.size):
+        fv[k] = 0.0
+    for r in range(m):
+        if kind[r] == 0:
+            axpy(lam[r], geo.psi[eid[r]], fv)
+        else:
+            axpy(lam[r], dm.Ud[eid[r]], fv)
+    if nr > 0:
+        for j in range(nr):
+            acc[j] = 0.0                   # Uc Dh^-1 F
+        for r in range(m):
+            if kind[r] == 0:
+                axpy(lam[r], geo.hc[eid[r]], acc)
+            else:
+                for j in range(nr):
+                    acc[j] += lam[r] * md.HUd[j, eid[r]]
+        matvec(md.Wd, acc, coef)
+        for j in range(nr):
+            if coef[j] != 0.0:
+                axpy(-coef[j], md.Uc[j], fv)
+
+
+@nb.njit(cache=True)
+def _record(b, step, st, law, pa, ps, geo, G, vs, sc, m, out, nc):
+    """Variant b's pantographs at the end of the step under their contact forces (the lift
+    force where not on the line), and the contact force and height of those on the line."""
+    force, height, pan = out[0], out[1], out[2]
+    kind, eid, lam = sc.kind, sc.eid, sc.lam
+    for i in range(geo.on.size):
+        fc = 0.0
+        if geo.on[i]:
             for r in range(m):
-                if kind[r] == 0:
-                    axpy(lam[r], psi[eid[r]], fv)
-                else:
-                    axpy(lam[r], Ud[eid[r]], fv)
-            if nr > 0:
-                for j in range(nr):
-                    acc[j] = 0.0                   # Uc Dh^-1 F
-                for r in range(m):
-                    if kind[r] == 0:
-                        axpy(lam[r], hc[eid[r]], acc)
-                    else:
-                        for j in range(nr):
-                            acc[j] += lam[r] * HUd[j, eid[r]]
-                matvec(Wd, acc, coef)
-                for j in range(nr):
-                    if coef[j] != 0.0:
-                        axpy(-coef[j], Uc[j], fv)
-            qb = q[b]
-            gnorm[b] = _advance(qb, qd[b], qdd[b], pr[b], hv[b], gv[b], gv32[b], fv, ik, c_q, c_v, c_a,
-                                a0, a1, a2, a3, a4, a5, dt, nb_gamma, kfac, beta_d)
-            for j in range(nd):
-                if slb[j]:
-                    slack_steps[b] += 1
-                    break
-            for i in range(P):
-                fc = 0.0
-                if on[i]:
-                    for r in range(m):
-                        if kind[r] == 0 and eid[r] == i:
-                            fc = lam[r]
-                else:
-                    fc = F_lift[b, i]
-                pantograph_correct(i, n_stage[b, i], fc, zs[b], Kc[b], z[b], zd[b], zdd[b], pan[b], step,
-                                   a0, a2, a3, dt, nb_gamma)
-                if on[i]:
-                    force[b, i, step] = fc
-                    hgt = z0[i] + ystar[b, i]
-                    for r in range(m):
-                        hgt += entry(0, i, kind[r], eid[r], gcc, gdc, gdcf, Gf_dd) * lam[r]
-                    height[b, i, step] = hgt
-                    contact_advance(i, ddel[b, i], delta_prev[b], v_imp[b], dlin[b], delta0[b], dt, v_min)
-            if ns > 0:
-                matvec4(phi_s, qb, sup[b, :, step], 0.0)
-            for s_ in range(ns):   # support uplift: modes + residual of this step's forces
-                u = 0.0
-                for r in range(m):
-                    if kind[r] == 0:
-                        i = eid[r]
-                        for a in range(4):
-                            if nrow[i, a] >= 0:
-                                u += lam[r] * nw[i, a] * R_sc[s_, nrow[i, a]]
-                    else:
-                        u += lam[r] * R_sd[s_, eid[r]]
-                sup[b, s_, step] += u
-    return force, height, pan, sup, slack_steps, max_iter_used, unconverged, n_exact
+                if kind[r] == 0 and eid[r] == i:
+                    fc = lam[r]
+        else:
+            fc = pa.F_lift[b, i]
+        pantograph_correct(b, i, fc, pa, ps, pan[b], step, nc, st.dt, st.gamma)
+        if geo.on[i]:
+            force[b, i, step] = fc
+            hgt = geo.z0[i] + vs.ystar[b, i]
+            for r in range(m):
+                hgt += entry(0, i, kind[r], eid[r], G) * lam[r]
+            height[b, i, step] = hgt
+            contact_advance(i, vs.gap[b, i], vs.delta_prev[b], vs.v_imp[b], vs.dlin[b], vs.delta0[b], st.dt,
+                            law.v_min)
+
+
+@nb.njit(cache=True)
+def _supports(b, step, sm, geo, qb, sc, m, sup):
+    """Support uplift of variant b: modes + residual of this step's forces."""
+    ns = sm.phi_s.shape[0]
+    kind, eid, lam = sc.kind, sc.eid, sc.lam
+    nrow, nw, R_sc, R_sd = geo.nrow, geo.nw, sm.R_sc, sm.R_sd
+    if ns > 0:
+        matvec4(sm.phi_s, qb, sup[b, :, step], 0.0)
+    for s_ in range(ns):
+        u = 0.0
+        for r in range(m):
+            if kind[r] == 0:
+                i = eid[r]
+                for a in range(4):
+                    if nrow[i, a] >= 0:
+                        u += lam[r] * nw[i, a] * R_sc[s_, nrow[i, a]]
+            else:
+                u += lam[r] * R_sd[s_, eid[r]]
+        sup[b, s_, step] += u
+
+
+@nb.njit(cache=True)
+def _step_variant(b, step, md, dm, wire, sm, pa, line, law, st, geo, vs, ps, out, sw, nc):
+    """Variant b's step after the shared geometry and the dropper screen: its gaps, the active
+    set / Newton solve, the modal update and its outputs."""
+    ik, diag, kfac, keff_d, no_ext, rp, fv, wb, sc = sw
+    _gaps(b, step, dm, line, pa, ps, geo, vs, rp, nc)
+    G = Blocks(geo.gcc, geo.gdc, geo.gdcf, wire.Gf_dd)
+    cs = Contacts(geo.on, vs.closed[b], vs.gstar[b], pa.head[b], vs.dlin[b], vs.delta_prev[b], vs.v_imp[b],
+                  vs.gap[b])
+    gvb = vs.gv[b]
+    ds = Droppers(vs.slack[b], dm.ratio, keff_d, vs.fstar[b], no_ext, no_ext, vs.fex[b], vs.flow[b], dm.Ud, gvb,
+                  dm.T0, dm.k)
+    m, it, unconv, n_ex = settle(cs, law, st.dt, ds, G, G, sc, st.max_iter)
+    vs.n_exact[b] += n_ex
+    if unconv:
+        vs.unconverged[b] += 1
+    if it > vs.max_iter[b]:
+        vs.max_iter[b] = it
+    _modal_force(md, dm, geo, sc, m, fv, wb)
+    qb = vs.q[b]
+    vs.gnorm[b] = _advance(qb, vs.qd[b], vs.qdd[b], vs.pr[b], vs.hv[b], gvb, vs.gv32[b], fv, ik, diag, nc,
+                           st.dt, st.gamma, kfac, dm.beta)
+    slb = vs.slack[b]
+    for j in range(slb.size):
+        if slb[j]:
+            vs.slack_steps[b] += 1
+            break
+    _record(b, step, st, law, pa, ps, geo, G, vs, sc, m, out, nc)
+    _supports(b, step, sm, geo, qb, sc, m, out[3])
+
+
+@nb.njit(cache=True, nogil=True)
+def integrate(md, dm, wire, sm, pa, line, law, st):
+    """B variants -- pantograph sets ``pa`` (``pantograph.PantographArrays``, (B, P, ...)) on
+    the same structure, speed, contact law and time step -- stepped together. The variants
+    share the contact geometry of each step (same positions) and the dropper screen is one
+    blocked product for all of them; everything else is each variant's own, so every
+    variant's result is the one it gets alone (B = 1), to round-off of the product order
+    inside the screen, whose decisions are exact anyway. Per variant, as
+    ``newmark.integrate``: slack steps, the most iterations of a step, and the steps that
+    reached ``st.max_iter`` unconverged; and the exact dropper forces evaluated.
+
+    The structure as its assembled parts: ``md`` the modes and discrete dampers (``Modes``),
+    ``dm`` the droppers (``DropperModes``), ``wire`` the contact wire (``WireModes``), ``sm``
+    the recorded supports (``SupportModes``); ``line`` where the pantographs run and the
+    contact wire's height offset (``timestep.Line``), ``law`` the contact law
+    (``contact.ContactLaw``), ``st`` the stepping (``timestep.Stepping``)."""
+    nm = md.w2.size
+    nr = md.Uc.shape[0]
+    B, P, S = pa.Mp.shape[0], pa.Mp.shape[1], pa.Mp.shape[2]
+    nd = dm.T0.size
+    dt, nsteps = st.dt, st.nsteps
+    nc = newmark_constants(dt, st.beta, st.gamma)
+    a0, a1, a2, a3, a4, a5 = nc
+    w2, delta = md.w2, md.delta
+    ik = 1.0 / (w2 + a0 + a1 * delta)
+    kfac = 1.0 + a1 * dm.beta          # keff_j = kfac k_j
+    eps_fac = 2.0 * (nm + 2) * U32 / (1.0 - (nm + 2) * U32)
+    diag = (ik * (a0 + a1 * delta), ik * (a2 + a4 * delta), ik * (a3 + a5 * delta))   # c_q, c_v, c_a
+    vs, ps, out = _variants(B, P, S, nm, nd, sm.phi_s.shape[0], nsteps, pa, line, law)
+    geo = Geometry(np.zeros(P, np.int64), np.zeros(P), np.zeros(P, np.bool_), np.zeros((P, 4), np.int64),
+                   np.zeros((P, 4)), np.zeros((P, nm)), np.zeros((P, nr)), np.zeros((P, nr)), np.zeros((P, P)),
+                   np.zeros((P, nd)), np.zeros((P, nd)))
+    # scratch, reused by one variant after the other: y1, tt, sst, tmp, acc, coef (nr) of the
+    # Woodbury parts; the modal force fv; the settle scratch
+    wb = (np.zeros(nr), np.zeros(nr), np.zeros(nr), np.zeros(nr), np.zeros(nr), np.zeros(nr))
+    maxm = P + nd
+    sc = Scratch(np.zeros(maxm, np.int64), np.zeros(maxm, np.int64), np.zeros((maxm, maxm)), np.zeros(maxm),
+                 np.zeros(maxm), np.zeros(nd), np.zeros(2))
+    # the droppers' effective stiffness, and a zero predicted extension (it is inside F*_j)
+    sw = (ik, diag, kfac, kfac * dm.k, np.zeros(nd), np.zeros(S), np.zeros(nm), wb, sc)
+    for step in range(1, nsteps + 1):
+        _geometry(step, dt, line, md, wire, ik, geo)
+        if nr > 0:
+            _damper_predictor(md, dm, ik, kfac, vs, wb)
+        _dropper_forces(dm, eps_fac, vs)
+        for b in range(B):
+            _step_variant(b, step, md, dm, wire, sm, pa, line, law, st, geo, vs, ps, out, sw, nc)
+    return out[0], out[1], out[2], out[3], vs.slack_steps, vs.max_iter, vs.unconverged, vs.n_exact

@@ -7,9 +7,28 @@ D = 3 (1 - e^2) / (4 v_imp), d the penetration and d' its rate over the step.
 """
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba as nb
 
 PENALTY, HUNT_CROSSLEY = 0, 1
+
+
+class ContactLaw(NamedTuple):
+    """The contact law as the kernels take it: ``law`` (PENALTY or HUNT_CROSSLEY), stiffness
+    ``kc``, exponent ``expo``, ``restitution`` and the floor ``v_min`` on the impact velocity."""
+
+    law: int
+    kc: float
+    expo: float
+    restitution: float
+    v_min: float
+
+
+def contact_law(c) -> ContactLaw:
+    """The kernels' contact law from ``params.ContactParams``."""
+    return ContactLaw(PENALTY if c.law == "penalty" else HUNT_CROSSLEY, float(c.stiffness), float(c.exponent),
+                      float(c.restitution), float(c.min_impact_velocity))
 
 
 @nb.njit(cache=True)

@@ -22,6 +22,7 @@ collector head's elastic modes (``head_modes``) appended as coordinates after th
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable, NamedTuple, Optional
 
 import numba as nb
 import numpy as np
@@ -72,7 +73,7 @@ def chain_form(p: PantographParams) -> LinearForm:
     return LinearForm(np.diag(p.masses).astype(float), chain_matrix(p.damping), chain_matrix(p.stiffness), c, kb, cb)
 
 
-def linear_form(p: PantographParams) -> LinearForm:
+def lumped_form(p: PantographParams) -> LinearForm:
     """The chain with the head's elastic modes appended (coordinates s .. s + n - 1).
 
     The head's vertical displacement is z_head (the head body's rigid translation) plus
@@ -117,14 +118,46 @@ def linear_form(p: PantographParams) -> LinearForm:
     return LinearForm(M, C, K, c, kb, cb)
 
 
+@dataclass(frozen=True)
+class Model:
+    """A pantograph model: ``build(p)`` its linear form from ``PantographParams`` (its own
+    parameters in ``p.parameters``); ``static_stiffness(p)`` [N/m] where a closed form keeps
+    the model's own arithmetic (None: 1 / (c . K^-1 c) of the linear form)."""
+
+    build: Callable[[PantographParams], LinearForm]
+    static_stiffness: Optional[Callable[[PantographParams], float]] = None
+
+
+MODELS: dict[str, Model] = {}
+
+
+def register(name: str, build: Callable[[PantographParams], LinearForm],
+             static_stiffness: Optional[Callable[[PantographParams], float]] = None) -> None:
+    """Register pantograph model ``name`` (``PantographParams.model``): a builder of its linear
+    form. Registering a name again replaces it (a test or a notebook may redefine a model)."""
+    MODELS[name] = Model(build, static_stiffness)
+
+
+def model(p: PantographParams) -> Model:
+    try:
+        return MODELS[p.model]
+    except KeyError:
+        raise ValueError(f"pantograph model {p.model!r} is not registered (registered: {sorted(MODELS)})") from None
+
+
+def linear_form(p: PantographParams) -> LinearForm:
+    """The linear form of ``p`` from its model's builder (``register``)."""
+    return model(p).build(p)
+
+
 def matrices(p: PantographParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(M, C, K) of the pantograph's linear form (the chain's, with any head modes)."""
     f = linear_form(p)
     return f.M, f.C, f.K
 
 
-def static_stiffness(p: PantographParams) -> float:
-    """k_s [N/m]: the pantograph's stiffness seen at the contact point at rest, dF/dh of the
+def lumped_static_stiffness(p: PantographParams) -> float:
+    """k_s [N/m] of the lumped chain (with its head modes) in closed form; the pantograph's stiffness seen at the contact point at rest, dF/dh of the
     static contact force against the contact point's height (``static_force``).
 
     At rest, with the contact point held at height h above the reference state (contact force
@@ -139,6 +172,21 @@ def static_stiffness(p: PantographParams) -> float:
         return 0.0
     compliance = float(np.sum(1.0 / k)) + sum(1.0 / (m * (2.0 * np.pi * f) ** 2) for f, m, _ in p.head_modes)
     return 1.0 / compliance
+
+
+def static_stiffness(p: PantographParams) -> float:
+    """k_s [N/m]: the pantograph's stiffness seen at the contact point at rest, 1 / (c . K^-1 c)
+    of its linear form (``lumped_static_stiffness`` gives the reasoning), or its model's own
+    closed form; a singular K (a mechanism: the contact point floats at constant force) gives 0."""
+    own = model(p).static_stiffness
+    if own is not None:
+        return own(p)
+    f = linear_form(p)
+    try:
+        compliance = float(f.contact @ np.linalg.solve(f.K, f.contact))
+    except np.linalg.LinAlgError:
+        return 0.0
+    return 1.0 / compliance if compliance > 0.0 else 0.0
 
 
 def static_force(p: PantographParams, force_at_reference: float, dh) -> np.ndarray:
@@ -158,12 +206,13 @@ def natural_frequencies(p: PantographParams) -> np.ndarray:
     return np.sqrt(np.clip(w2, 0, None)) / (2 * np.pi)
 
 
-@dataclass
-class NewmarkArrays:
-    """The kernels' view of n pantographs, padded to the largest form (S coordinates):
-    Mp, Cp, Kinv (n, S, S: M, C and the Newmark K_eff^-1), F_lift (n), n_stage (n, each form's
-    size), contact (n, S: c), Kc (n, S: K_eff^-1 c), head (n: c . K_eff^-1 c, the head's own
-    compliance in the contact row), base_k, base_c (n, S)."""
+class PantographArrays(NamedTuple):
+    """The kernels' view of B x P pantographs (B variants of P pantographs; the FE kernel has
+    B = 1), padded to the largest form (S coordinates): Mp, Cp, Kinv (B, P, S, S: M, C and the
+    Newmark K_eff^-1), F_lift (B, P), n_stage (B, P: each form's size), contact (B, P, S: c),
+    Kc (B, P, S: K_eff^-1 c), head (B, P: c . K_eff^-1 c, the head's own compliance in the
+    contact row), base_k, base_c (B, P, S) and the base motion zb, zbd (B, P, nsteps + 1, or
+    (B, P, 0): none)."""
 
     Mp: np.ndarray
     Cp: np.ndarray
@@ -175,6 +224,17 @@ class NewmarkArrays:
     head: np.ndarray
     base_k: np.ndarray
     base_c: np.ndarray
+    zb: np.ndarray
+    zbd: np.ndarray
+
+
+class PantographState(NamedTuple):
+    """Each pantograph's coordinates z, z', z'' and this step's predictor zs (B, P, S)."""
+
+    z: np.ndarray
+    zd: np.ndarray
+    zdd: np.ndarray
+    zs: np.ndarray
 
 
 def _expand(pantos: list[PantographParams], n: int) -> list[PantographParams]:
@@ -185,8 +245,10 @@ def _expand(pantos: list[PantographParams], n: int) -> list[PantographParams]:
     return list(pantos)
 
 
-def newmark_arrays(pantos: list[PantographParams], n: int, dt: float, beta: float, gamma: float) -> NewmarkArrays:
-    """The Newmark step arrays of ``n`` pantographs (one definition: the same for all)."""
+def pantograph_arrays(pantos: list[PantographParams], n: int, dt: float, beta: float, gamma: float,
+                      nsteps: int, variants: int = 1) -> PantographArrays:
+    """The Newmark step arrays of ``n`` pantographs (one definition: the same for all), as
+    ``variants`` x ``n / variants`` (``PantographArrays``), with their base motion."""
     pantos = _expand(pantos, n)
     forms = [linear_form(p) for p in pantos]
     S = max(f.size for f in forms)
@@ -205,8 +267,16 @@ def newmark_arrays(pantos: list[PantographParams], n: int, dt: float, beta: floa
         for a in range(s):
             Kc[i, a] = sum(Kinv[i, a, b] * c[i, b] for b in range(s) if c[i, b] != 0.0)
         head[i] = sum(c[i, a] * Kc[i, a] for a in range(s) if c[i, a] != 0.0)
-    return NewmarkArrays(Mp, Cp, Kinv, np.array([p.lift_force for p in pantos], float),
-                         np.array([f.size for f in forms], np.int64), c, Kc, head, kb, cb)
+    zb, zbd = base_arrays(pantos, n, dt, nsteps)
+    B = variants
+    return PantographArrays(*(np.ascontiguousarray(x.reshape((B, n // B) + x.shape[1:])) for x in (
+        Mp, Cp, Kinv, np.array([p.lift_force for p in pantos], float), np.array([f.size for f in forms], np.int64),
+        c, Kc, head, kb, cb, zb, zbd)))
+
+
+def pantograph_state(pa: PantographArrays) -> PantographState:
+    """Every pantograph at rest in its reference state."""
+    return PantographState(*(np.zeros(pa.contact.shape) for _ in range(4)))
 
 
 def base_arrays(pantos: list[PantographParams], n: int, dt: float, nsteps: int) -> tuple[np.ndarray, np.ndarray]:
@@ -224,48 +294,61 @@ def base_arrays(pantos: list[PantographParams], n: int, dt: float, nsteps: int) 
 
 
 @nb.njit(cache=True)
-def pantograph_predict(i, ns, Mp, Cp, Kinv_p, F_lift, cvec, kb, cb, zb, zbd, step,
-                       z, zd, zdd, zs, rp, a0, a1, a2, a3, a4, a5):
-    """Newmark predictor of pantograph i without contact force:
-    zs[i] = K_eff^-1 (F_lift c + k_b z_b + c_b z_b' + history) at the end of step ``step``
-    (``zb``/``zbd`` (P, 0): no base motion). Zero entries of c and zero base terms are
+def pantograph_predict(b, i, pa, ps, step, rp, nc):
+    """Newmark predictor of pantograph i of variant b without contact force:
+    zs = K_eff^-1 (F_lift c + k_b z_b + c_b z_b' + history) at the end of step ``step``
+    (``nc`` the Newmark constants a0..a5). Zero entries of c and zero base terms are
     skipped, so a rigid chain without base motion adds exactly what it always did."""
+    a0, a1, a2, a3, a4, a5 = nc
+    ns = pa.n_stage[b, i]
+    Mp, Cp, Kinv_p = pa.Mp[b, i], pa.Cp[b, i], pa.Kinv[b, i]
+    cvec, kb, cb = pa.contact[b, i], pa.base_k[b, i], pa.base_c[b, i]
+    z, zd, zdd, zs = ps.z[b, i], ps.zd[b, i], ps.zdd[b, i], ps.zs[b, i]
     for a in range(ns):
         s = 0.0
-        for b in range(ns):
-            s += Mp[i, a, b] * (a0 * z[i, b] + a2 * zd[i, b] + a3 * zdd[i, b])
-            s += Cp[i, a, b] * (a1 * z[i, b] + a4 * zd[i, b] + a5 * zdd[i, b])
+        for c in range(ns):
+            s += Mp[a, c] * (a0 * z[c] + a2 * zd[c] + a3 * zdd[c])
+            s += Cp[a, c] * (a1 * z[c] + a4 * zd[c] + a5 * zdd[c])
         rp[a] = s
     for a in range(ns):
-        if cvec[i, a] != 0.0:
-            rp[a] += F_lift[i] * cvec[i, a]
-    if zb.shape[1] > 0 and (zb[i, step] != 0.0 or zbd[i, step] != 0.0):
-        for a in range(ns):
-            rp[a] += kb[i, a] * zb[i, step] + cb[i, a] * zbd[i, step]
+        if cvec[a] != 0.0:
+            rp[a] += pa.F_lift[b, i] * cvec[a]
+    if pa.zb.shape[2] > 0:
+        zb, zbd = pa.zb[b, i, step], pa.zbd[b, i, step]
+        if zb != 0.0 or zbd != 0.0:
+            for a in range(ns):
+                rp[a] += kb[a] * zb + cb[a] * zbd
     for a in range(ns):
         s = 0.0
-        for b in range(ns):
-            s += Kinv_p[i, a, b] * rp[b]
-        zs[i, a] = s
+        for c in range(ns):
+            s += Kinv_p[a, c] * rp[c]
+        zs[a] = s
 
 
 @nb.njit(cache=True, inline="always")
-def contact_point(i, ns, cvec, zs):
+def contact_point(b, i, pa, ps):
     """Height of pantograph i's contact point, c . zs (zero entries of c skipped)."""
     s = 0.0
-    for a in range(ns):
-        if cvec[i, a] != 0.0:
-            s += cvec[i, a] * zs[i, a]
+    cvec, zs = pa.contact[b, i], ps.zs[b, i]
+    for a in range(pa.n_stage[b, i]):
+        if cvec[a] != 0.0:
+            s += cvec[a] * zs[a]
     return s
 
 
 @nb.njit(cache=True)
-def pantograph_correct(i, ns, fc, zs, Kc, z, zd, zdd, pan, step, a0, a2, a3, dt, gamma):
-    """Pantograph i at the end of the step under contact force fc: z = zs - fc K_eff^-1 c."""
-    for a in range(ns):
-        znew = zs[i, a] - fc * Kc[i, a]
-        anew = a0 * (znew - z[i, a]) - a2 * zd[i, a] - a3 * zdd[i, a]
-        zd[i, a] += dt * ((1.0 - gamma) * zdd[i, a] + gamma * anew)
-        zdd[i, a] = anew
-        z[i, a] = znew
+def pantograph_correct(b, i, fc, pa, ps, pan, step, nc, dt, gamma):
+    """Pantograph i of variant b at the end of the step under contact force fc:
+    z = zs - fc K_eff^-1 c; its coordinates into ``pan[i, :, step]``."""
+    a0, _, a2, a3, _, _ = nc
+    Kc = pa.Kc[b, i]
+    z, zd, zdd, zs = ps.z[b, i], ps.zd[b, i], ps.zdd[b, i], ps.zs[b, i]
+    for a in range(pa.n_stage[b, i]):
+        znew = zs[a] - fc * Kc[a]
+        anew = a0 * (znew - z[a]) - a2 * zd[a] - a3 * zdd[a]
+        zd[a] += dt * ((1.0 - gamma) * zdd[a] + gamma * anew)
+        zdd[a] = anew
+        z[a] = znew
         pan[i, a, step] = znew
+
+register("lumped", lumped_form, lumped_static_stiffness)
