@@ -99,7 +99,7 @@ def simulate(cat: CatenaryParams, pantos: list[PantographParams], contact: Conta
     t_loop = time.perf_counter()
     force, height, stages, sup, slack_steps, iters, unconverged = newmark.integrate(
         newmark.Catenary(prep.Mb, prep.Kb, prep.Cb, prep.Lf, prep.df, prep.Z, prep.Zr, alpha_r, beta_r),
-        newmark.ContactWire(m.cw_x, m.cw_w, m.cw_t, st.cw_w, st.cw_t),
+        newmark.ContactWire(m.cw_x, np.stack([m.cw_w, m.cw_t], 1).astype(np.int64), st.cw_w, st.cw_t),
         newmark.DropperTable(m.dropper_cw, m.dropper_top, m.dropper_k, beta_r * m.dropper_k, st.dropper_force, ratio),
         m.support_cw, pa, Line(x_start, run.speed, cat.length, irr), contact_law(contact),
         Stepping(dt, nsteps, run.newmark_beta, run.newmark_gamma, int(max_iterations)))

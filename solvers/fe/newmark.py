@@ -23,8 +23,8 @@ import numpy as np
 
 from ..step.active_set import Blocks, Contacts, Droppers, Scratch, settle
 from .banded import dia_matvec2, dia_matvec_add, ldl_solve
-from ..step.contact import contact_advance, locate, static_penetration
-from ..step.pantograph import PantographState, contact_point, pantograph_correct, pantograph_predict
+from ..step.contact import contact_advance, contact_element, static_penetration
+from ..step.pantograph import PantographState, contact_point, pantograph_end, pantograph_predict
 from ..step.timestep import newmark_constants
 
 
@@ -46,12 +46,12 @@ class Catenary(NamedTuple):
 
 
 class ContactWire(NamedTuple):
-    """The contact wire's nodes: abscissae ``x``, the DOF of each node's displacement ``w``
-    and rotation ``t`` (-1: fixed), and their static values ``w0``, ``t0``."""
+    """The contact wire's nodes: abscissae ``x``, the DOFs of each node's displacement and
+    rotation ``rows`` (n, 2; -1: fixed), and their static values ``w0``, ``t0``
+    (``contact.contact_element``)."""
 
     x: np.ndarray
-    w: np.ndarray
-    t: np.ndarray
+    rows: np.ndarray
     w0: np.ndarray
     t0: np.ndarray
 
@@ -167,17 +167,9 @@ def _geometry(step, dt, wire, line, pa, ps, geo, cs, us, delta0, rp, nc):
     t = step * dt
     for i in range(on.size):
         pantograph_predict(0, i, pa, ps, step, rp, nc)
-        xp = line.x_start[i] + line.speed * t
-        on[i] = xp >= 0.0 and xp <= line.x_end
+        on[i] = contact_element(i, t, line, wire, elem, cw_, cdof, z0)
         if not on[i]:
             continue
-        e = locate(xp, wire.x, elem[i], cw_[i])
-        elem[i] = e
-        cdof[i, 0] = wire.w[e]
-        cdof[i, 1] = wire.t[e]
-        cdof[i, 2] = wire.w[e + 1]
-        cdof[i, 3] = wire.t[e + 1]
-        z0[i] = cw_[i, 0] * wire.w0[e] + cw_[i, 1] * wire.t0[e] + cw_[i, 2] * wire.w0[e + 1] + cw_[i, 3] * wire.t0[e + 1]
         q = 0.0
         c_n[i] = 0
         for a in range(4):
@@ -273,16 +265,8 @@ def _record(step, st, pa, ps, cs, geo, u, sc, m, out, delta0, law, nc):
     on the line: held at rest), and the contact force and height of those on the line."""
     force, height, pan = out[0], out[1], out[2]
     cdof, cw_, z0 = geo[1], geo[2], geo[3]
-    kind, eid, lam = sc.kind, sc.eid, sc.lam
     for i in range(cs.on.size):
-        fc = 0.0
-        if cs.on[i]:
-            for r in range(m):
-                if kind[r] == 0 and eid[r] == i:
-                    fc = lam[r]
-        else:
-            fc = pa.F_lift[0, i]   # not yet on (or past) the line: held at rest
-        pantograph_correct(0, i, fc, pa, ps, pan, step, nc, st.dt, st.gamma)
+        fc = pantograph_end(0, i, cs.on[i], sc, m, pa, ps, pan, step, nc, st.dt, st.gamma)
         if cs.on[i]:
             force[i, step] = fc
             hgt = z0[i]

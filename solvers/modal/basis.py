@@ -84,14 +84,6 @@ def cache_key(s: Structure, modes: int | None, cutoff_hz: float | None, dropper_
     return h.hexdigest()[:32]
 
 
-def _rows(v: np.ndarray, dofs: np.ndarray) -> np.ndarray:
-    """Rows ``dofs`` of v, zero where the DOF is fixed (-1)."""
-    out = np.zeros((dofs.size, v.shape[1]))
-    ok = dofs >= 0
-    out[ok] = v[dofs[ok]]
-    return out
-
-
 def _unit_columns(n: int, dofs: np.ndarray, sign: float = 1.0) -> sp.csr_matrix:
     ok = np.flatnonzero(dofs >= 0)
     return sp.coo_matrix((np.full(ok.size, sign), (dofs[ok], ok)), shape=(n, dofs.size)).tocsr()

@@ -46,8 +46,8 @@ import numba as nb
 import numpy as np
 
 from ..step.active_set import Blocks, Contacts, Droppers, Scratch, entry, settle
-from ..step.contact import contact_advance, locate, static_penetration
-from ..step.pantograph import PantographState, contact_point, pantograph_correct, pantograph_predict
+from ..step.contact import contact_advance, contact_element, static_penetration
+from ..step.pantograph import PantographState, contact_point, pantograph_end, pantograph_predict
 from ..step.timestep import newmark_constants
 from ..step.vectors import FAST, axpy, dot, dot3, matvec, matvec4
 
@@ -326,23 +326,16 @@ def _geometry(step, dt, line, md, wire, ik, geo):
     contact's element, rows, weights and shape psi, and the compliances of the contacts with
     themselves, each other and the droppers."""
     elem, z0, on, nrow, nw, psi, hc, whc, gcc, gdc, gdcf = geo
-    cw_rows, cw_w0, cw_t0, R_e = wire.rows, wire.w0, wire.t0, wire.R_e
+    R_e = wire.R_e
     nr = md.Uc.shape[0]
     nd = gdc.shape[1]
     P = on.size
     t = step * dt
     for i in range(P):
-        xp = line.x_start[i] + line.speed * t
-        on[i] = xp >= 0.0 and xp <= line.x_end
+        on[i] = contact_element(i, t, line, wire, elem, nw, nrow, z0)
         if not on[i]:
             continue
-        e = locate(xp, wire.x, elem[i], nw[i])
-        elem[i] = e
-        nrow[i, 0] = cw_rows[e, 0]
-        nrow[i, 1] = cw_rows[e, 1]
-        nrow[i, 2] = cw_rows[e + 1, 0]
-        nrow[i, 3] = cw_rows[e + 1, 1]
-        z0[i] = nw[i, 0] * cw_w0[e] + nw[i, 1] * cw_t0[e] + nw[i, 2] * cw_w0[e + 1] + nw[i, 3] * cw_t0[e + 1]
+        e = elem[i]
         g = _shape(wire.phi_cw, nrow[i], nw[i], ik, psi[i])
         for j in range(nd):
             gdc[i, j] = 0.0
@@ -479,14 +472,7 @@ def _record(b, step, st, law, pa, ps, geo, G, vs, sc, m, out, nc):
     force, height, pan = out[0], out[1], out[2]
     kind, eid, lam = sc.kind, sc.eid, sc.lam
     for i in range(geo.on.size):
-        fc = 0.0
-        if geo.on[i]:
-            for r in range(m):
-                if kind[r] == 0 and eid[r] == i:
-                    fc = lam[r]
-        else:
-            fc = pa.F_lift[b, i]
-        pantograph_correct(b, i, fc, pa, ps, pan[b], step, nc, st.dt, st.gamma)
+        fc = pantograph_end(b, i, geo.on[i], sc, m, pa, ps, pan[b], step, nc, st.dt, st.gamma)
         if geo.on[i]:
             force[b, i, step] = fc
             hgt = geo.z0[i] + vs.ystar[b, i]

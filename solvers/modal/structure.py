@@ -49,11 +49,6 @@ class Structure:
         return dropper_vectors(self.K.shape[0], self.dropper_cw, self.dropper_top)
 
     @property
-    def dropper_damping(self) -> np.ndarray:
-        """Kelvin-Voigt damper of each dropper [N s/m]: its share beta k_j of beta K."""
-        return self.beta * self.dropper_k
-
-    @property
     def cw_dofs(self) -> np.ndarray:
         """The free contact-wire DOFs in node order (the rows of a basis's ``phi_cw``)."""
         return np.sort(np.concatenate([self.cw_w[self.cw_w >= 0], self.cw_t[self.cw_t >= 0]]))

@@ -46,6 +46,27 @@ def locate(xp, cw_x, e, w):
 
 
 @nb.njit(cache=True)
+def contact_element(i, t, line, wire, elem, nw, nrow, z0):
+    """Pantograph i at time t (``line``: ``timestep.Line``): False where it is not on the line;
+    else its contact-wire element (``elem[i]``, searched forward), the Hermite weights ``nw[i]``
+    of its point, the wire's rows of the element's four DOFs ``nrow[i]`` (``wire.rows`` (n, 2):
+    each node's displacement and rotation row, -1 fixed) and the static height ``z0[i]``
+    there (``wire.w0``, ``wire.t0``)."""
+    xp = line.x_start[i] + line.speed * t
+    if not (xp >= 0.0 and xp <= line.x_end):
+        return False
+    rows, w0, t0 = wire.rows, wire.w0, wire.t0
+    e = locate(xp, wire.x, elem[i], nw[i])
+    elem[i] = e
+    nrow[i, 0] = rows[e, 0]
+    nrow[i, 1] = rows[e, 1]
+    nrow[i, 2] = rows[e + 1, 0]
+    nrow[i, 3] = rows[e + 1, 1]
+    z0[i] = nw[i, 0] * w0[e] + nw[i, 1] * t0[e] + nw[i, 2] * w0[e + 1] + nw[i, 3] * t0[e + 1]
+    return True
+
+
+@nb.njit(cache=True)
 def static_penetration(law, kc, expo, force):
     """Penetration at which the law carries ``force`` at rest (the reference state)."""
     if law == PENALTY:

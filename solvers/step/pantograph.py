@@ -351,4 +351,22 @@ def pantograph_correct(b, i, fc, pa, ps, pan, step, nc, dt, gamma):
         z[a] = znew
         pan[i, a, step] = znew
 
+
+@nb.njit(cache=True)
+def pantograph_end(b, i, on, sc, m, pa, ps, pan, step, nc, dt, gamma):
+    """End of step of pantograph i of variant b: its contact force -- the force of contact i
+    among the ``m`` active elements of the step's solve (``sc``: ``active_set.Scratch``), or
+    the lift force where it is not on the line (held at rest) -- and the correction under it
+    (``pantograph_correct``); returns the force."""
+    fc = 0.0
+    if on:
+        for r in range(m):
+            if sc.kind[r] == 0 and sc.eid[r] == i:
+                fc = sc.lam[r]
+    else:
+        fc = pa.F_lift[b, i]
+    pantograph_correct(b, i, fc, pa, ps, pan, step, nc, dt, gamma)
+    return fc
+
+
 register("lumped", lumped_form, lumped_static_stiffness)

@@ -4,7 +4,11 @@ from __future__ import annotations
 from solvers.step import excitation
 from solvers.params import (BaseMotion, CatenaryParams, ContactParams, HertzParams, Irregularity, ModalParams, PantographParams, RigidParams, RunParams, StitchParams, StitchSimplificationParams, WireParams)
 
-from .schema import Case, Catenary, Pantograph
+from pydantic import BaseModel
+
+from solvers.step import pantograph
+
+from .schema import LUMPED_MODEL, PANTOGRAPH_MODELS, Case, Catenary, Pantograph
 
 
 def _wire(w) -> WireParams:
@@ -93,9 +97,33 @@ def base_motion(p: Pantograph) -> BaseMotion | None:
     return BaseMotion(tuple(harm), tuple(ht or ()), tuple(hz or ()))
 
 
+def register_pantograph_model(name: str, build, parameters: type[BaseModel], static_stiffness=None) -> None:
+    """Register pantograph model ``name``: ``build(PantographParams) -> LinearForm`` (the solvers'
+    builder, ``solvers.step.pantograph.register``), the pydantic schema of its ``parameters`` in
+    the YAML / case (``pantograph.parameters``, validated with the case) and optionally its
+    closed-form static stiffness. A case then picks it with ``pantograph.model: name``; the
+    builder reads its parameters as ``dict(p.parameters)``."""
+    if name == LUMPED_MODEL:
+        raise ValueError(f"{LUMPED_MODEL!r} is the built-in lumped chain")
+    pantograph.register(name, build, static_stiffness)
+    PANTOGRAPH_MODELS[name] = parameters
+
+
+def _frozen(v):
+    """A parameter value as the frozen dataclasses hold it (lists as tuples)."""
+    if isinstance(v, (list, tuple)):
+        return tuple(_frozen(x) for x in v)
+    if isinstance(v, dict):
+        return tuple((k, _frozen(x)) for k, x in v.items())
+    return v
+
+
 def pantograph_params(p: Pantograph, speed_kmh: float) -> PantographParams:
     stages = p.stages()
     names = [n for n, _ in stages]
+    extra = {}
+    if p.model is not None:
+        extra = {"model": p.model, "parameters": _frozen(p.model_parameters().model_dump())}
     return PantographParams(
         masses=tuple(s.mass for _, s in stages),
         stiffness=tuple(s.stiffness for _, s in stages),
@@ -105,6 +133,7 @@ def pantograph_params(p: Pantograph, speed_kmh: float) -> PantographParams:
         head_modes=tuple((m.frequency, m.modal_mass, m.damping_ratio)
                          + (() if m.participation is None else (m.participation,)) for m in p.head.modes),
         base_motion=base_motion(p),
+        **extra,
     )
 
 

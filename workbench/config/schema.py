@@ -509,15 +509,23 @@ class Uplift(_Strict):
     aero: AeroLaw = AeroLaw()
 
 
+# registered pantograph models (``workbench.config.convert.register_pantograph_model``): name ->
+# the schema of the model's own ``parameters``; the lumped chain is the default (``model`` unset)
+PANTOGRAPH_MODELS: dict[str, type[BaseModel]] = {}
+LUMPED_MODEL = "lumped"
+
+
 class Pantograph(_OmitEmpty):
     """Lumped-mass chain: head on top, then upper_frame, then lower_frame (to the car body).
 
     A 1-mass model has only ``head``; a 2-mass model has ``head`` and ``lower_frame``;
     a 3-mass model has all three.  Seed 004 numbers these m3 (head), m2, m1 (lower);
     seed 001 calls the head m1; seeds 002/003 number bodies 1 (car body) to 4 (head).
+    Another registered ``model`` builds its linear form from these stages and its own
+    ``parameters`` (docs/EXTENDING.md); unset, neither field is in the dump (nor the run key).
     """
 
-    _omit_empty: ClassVar = ("base_motion",)
+    _omit_empty: ClassVar = ("base_motion", "model", "parameters")
 
     name: str = Field("custom", description="label used in reports")
     head: Head
@@ -528,6 +536,40 @@ class Pantograph(_OmitEmpty):
         default_factory=list,
         description="vertical motion of the car body under the lowest stage's spring and damper [m]: "
                     "components summed; empty = the car body at rest")
+    model: Optional[str] = Field(None, description="registered pantograph model that builds the linear form "
+                                                   "(null = lumped: the chain of stages with the head's modes)")
+    parameters: dict = Field(default_factory=dict, description="the model's own parameters (its registered "
+                                                               "schema); empty for the lumped chain")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _default_model(cls, data):
+        if isinstance(data, dict) and data.get("model") == LUMPED_MODEL:   # one case dict for one model
+            data = {k: v for k, v in data.items() if k != "model"}
+        return data
+
+    @model_validator(mode="after")
+    def _model_parameters(self):
+        if self.model is None:
+            if self.parameters:
+                raise ValueError("parameters: only a registered model (pantograph.model) takes parameters")
+            return self
+        schema = PANTOGRAPH_MODELS.get(self.model)
+        if schema is None:
+            raise ValueError(f"model: {self.model!r} is not a registered pantograph model (registered: "
+                             f"{', '.join([LUMPED_MODEL] + sorted(PANTOGRAPH_MODELS))})")
+        try:
+            full = schema.model_validate(self.parameters).model_dump()
+        except ValidationError as exc:
+            e = exc.errors()[0]
+            where = ".".join(str(x) for x in e["loc"])
+            raise ValueError(f"parameters.{where}: {e['msg']}") from None
+        self.__dict__["parameters"] = full    # defaults filled in: one case dict (run key) for one model
+        return self
+
+    def model_parameters(self) -> BaseModel | None:
+        """The registered model's parameters, validated (None: the lumped chain)."""
+        return None if self.model is None else PANTOGRAPH_MODELS[self.model].model_validate(self.parameters)
 
     @model_validator(mode="after")
     def _chain(self):
