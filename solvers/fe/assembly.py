@@ -167,28 +167,63 @@ class FEAssembly:
         return wire_weights(self.cw_x, self.cw_w, self.cw_t, x)
 
 
-def assemble(p: CatenaryParams, element_length: float, dropper_lengths: np.ndarray | None = None,
-             dropper_masses: np.ndarray | None = None) -> FEAssembly:
-    """Mesh and assemble. ``dropper_lengths`` (from the statics) set EA/L stiffness and the
-    dropper wire mass; without them the encumbrance is used as a first guess."""
+@dataclass
+class Mesh:
+    """The catenary's nodes and DOFs, what every element assembly function reads: the layout,
+    each wire's nodes ``xs`` (CW, MW) and ``sw_nodes`` (one array per stitch wire) with their
+    w / rotation DOFs (-1: fixed), node lookups by x rounded to 1e-9 m, the droppers' DOFs
+    (``d_cw``, ``d_top``), stiffness ``dk`` and wire mass ``dm``, the steady arms' CW DOFs."""
+
+    p: CatenaryParams
+    lay: Layout
+    n: int
+    xs: dict
+    wdof: dict
+    tdof: dict
+    sw_nodes: list
+    sw_w: list
+    sw_t: list
+    cw_index: dict
+    mw_index: dict
+    rigid_mw: bool
+    d_cw: np.ndarray = None
+    d_top: np.ndarray = None
+    dk: np.ndarray = None
+    dm: np.ndarray = None
+    sup_x: np.ndarray = None
+    sup_cw: np.ndarray = None
+
+
+@dataclass
+class Parts:
+    """What the element assembly functions add to, in the order they run (the order of the
+    sparse sums and of the load vector's sums): beam triplets (rows, cols, K, M), the gravity
+    load ``f``, lumped masses and grounded springs on the diagonal."""
+
+    trip: list
+    f: np.ndarray
+    lumped: np.ndarray
+    springs: np.ndarray
+
+
+def number(p: CatenaryParams, element_length: float) -> Mesh:
+    """The nodes of each wire and their DOFs numbered in order of x (wire order breaks ties:
+    CW, MW, SW), so the matrices are narrow-banded."""
     lay = layout(p)
-    Ltot = p.length
     h = element_length
-    # ---- nodes of each wire
     cw_pts = np.concatenate([lay.supports, lay.dropper_x])
     mw_pts = np.concatenate([lay.supports, lay.dropper_x[~lay.dropper_on_stitch]]
                             + [np.array(s) for s in lay.stitch_spans])
     xs = {CW: grid(cw_pts, h), MW: grid(mw_pts, h)}
     sw_nodes = [grid([a, b, *lay.dropper_x[lay.dropper_on_stitch & (lay.dropper_x > a) & (lay.dropper_x < b)]], h)
                 for a, b in lay.stitch_spans]
-    # ---- DOF numbering in order of x (wire order breaks ties: CW, MW, SW)
     events = [(x, CW, 0, i) for i, x in enumerate(xs[CW])] + [(x, MW, 0, i) for i, x in enumerate(xs[MW])]
     for s, nodes in enumerate(sw_nodes):
         events += [(x, SW, s, i) for i, x in enumerate(nodes)]
     events.sort()
     rigid_mw = p.messenger_support_stiffness is None
     support_set = set(np.round(lay.supports, 9))
-    end_set = {0.0, round(Ltot, 9)}
+    end_set = {0.0, round(p.length, 9)}
     wdof = {CW: -np.ones(xs[CW].size, int), MW: -np.ones(xs[MW].size, int)}
     tdof = {CW: -np.ones(xs[CW].size, int), MW: -np.ones(xs[MW].size, int)}
     sw_w = [-np.ones(n.size, int) for n in sw_nodes]
@@ -212,83 +247,122 @@ def assemble(p: CatenaryParams, element_length: float, dropper_lengths: np.ndarr
             nd += 1
         tdof[wire][i] = nd
         nd += 1
-    n = nd
-    trip = []
-
-    f = np.zeros(n)
-
-    def add_weight(x, wd, td, mass_per_len):
-        q = -mass_per_len * GRAVITY
-        for e in range(x.size - 1):
-            l = x[e + 1] - x[e]
-            fe = q * l * np.array([0.5, l / 12, 0.5, -l / 12])
-            for a, dof in enumerate((wd[e], td[e], wd[e + 1], td[e + 1])):
-                if dof >= 0:
-                    f[dof] += fe[a]
-
-    trip.append(beam_triplets(xs[CW], wdof[CW], tdof[CW], p.contact))
-    trip.append(beam_triplets(xs[MW], wdof[MW], tdof[MW], p.messenger))
-    add_weight(xs[CW], wdof[CW], tdof[CW], p.contact.linear_mass)
-    add_weight(xs[MW], wdof[MW], tdof[MW], p.messenger.linear_mass)
-    for s, nodes in enumerate(sw_nodes):
-        trip.append(beam_triplets(nodes, sw_w[s], sw_t[s], p.stitch.wire))
-        add_weight(nodes, sw_w[s], sw_t[s], p.stitch.wire.linear_mass)
-
-    lumped = np.zeros(n)
-    springs = np.zeros(n)
-    # ---- droppers
     cw_index = {round(x, 9): i for i, x in enumerate(xs[CW])}
+    return Mesh(p, lay, nd, xs, wdof, tdof, sw_nodes, sw_w, sw_t, cw_index, mw_index, rigid_mw)
+
+
+def _add_weight(f, x, wd, td, mass_per_len):
+    q = -mass_per_len * GRAVITY
+    for e in range(x.size - 1):
+        l = x[e + 1] - x[e]
+        fe = q * l * np.array([0.5, l / 12, 0.5, -l / 12])
+        for a, dof in enumerate((wd[e], td[e], wd[e + 1], td[e + 1])):
+            if dof >= 0:
+                f[dof] += fe[a]
+
+
+def wires(m: Mesh, parts: Parts) -> None:
+    """Contact, messenger and stitch wires: Hermite beams (stiffness, consistent mass) and
+    their weight."""
+    p = m.p
+    parts.trip.append(beam_triplets(m.xs[CW], m.wdof[CW], m.tdof[CW], p.contact))
+    parts.trip.append(beam_triplets(m.xs[MW], m.wdof[MW], m.tdof[MW], p.messenger))
+    _add_weight(parts.f, m.xs[CW], m.wdof[CW], m.tdof[CW], p.contact.linear_mass)
+    _add_weight(parts.f, m.xs[MW], m.wdof[MW], m.tdof[MW], p.messenger.linear_mass)
+    for s, nodes in enumerate(m.sw_nodes):
+        parts.trip.append(beam_triplets(nodes, m.sw_w[s], m.sw_t[s], p.stitch.wire))
+        _add_weight(parts.f, nodes, m.sw_w[s], m.sw_t[s], p.stitch.wire.linear_mass)
+
+
+def dropper_clamps(m: Mesh, parts: Parts) -> None:
+    """Clamp masses and half of each dropper's wire at each end."""
+    p = m.p
+    for j in range(m.d_cw.size):
+        parts.lumped[m.d_cw[j]] += p.clamp_mass_contact + m.dm[j] / 2
+        if m.d_top[j] >= 0:
+            parts.lumped[m.d_top[j]] += p.clamp_mass_messenger + m.dm[j] / 2
+
+
+def steady_arms(m: Mesh, parts: Parts) -> None:
+    """The steady arm at each interior support: a lumped mass and a grounded spring on the CW."""
+    parts.lumped[m.sup_cw] += m.p.steady_arm_mass
+    parts.springs[m.sup_cw] += m.p.steady_arm_stiffness
+
+
+def messenger_supports(m: Mesh, parts: Parts) -> None:
+    """Elastic messenger supports (rigid ones are fixed DOFs)."""
+    if not m.rigid_mw:
+        for x in m.lay.supports:
+            dof = m.wdof[MW][m.mw_index[round(x, 9)]]
+            if dof >= 0:
+                parts.springs[dof] += m.p.messenger_support_stiffness
+
+
+# the linear catenary's elements, assembled in this order (a new element: one function here)
+ELEMENTS = [wires, dropper_clamps, steady_arms, messenger_supports]
+
+
+def _droppers(m: Mesh, dropper_lengths, dropper_masses) -> None:
+    """Each dropper's CW and top DOF, stiffness (EA / length, or the given one) and wire mass."""
+    p, lay = m.p, m.lay
     nd_ = lay.dropper_x.size
     d_cw = np.empty(nd_, int)
     d_top = np.empty(nd_, int)
     for j, (x, on_sw) in enumerate(zip(lay.dropper_x, lay.dropper_on_stitch)):
         xr = round(x, 9)
-        d_cw[j] = wdof[CW][cw_index[xr]]
+        d_cw[j] = m.wdof[CW][m.cw_index[xr]]
         if on_sw:
             s = next(k for k, (a, b) in enumerate(lay.stitch_spans) if a < x < b)
-            i = int(np.argmin(np.abs(sw_nodes[s] - x)))
-            d_top[j] = sw_w[s][i]
+            i = int(np.argmin(np.abs(m.sw_nodes[s] - x)))
+            d_top[j] = m.sw_w[s][i]
         else:
-            d_top[j] = wdof[MW][mw_index[xr]]
+            d_top[j] = m.wdof[MW][m.mw_index[xr]]
     if dropper_lengths is None:
         dropper_lengths = np.full(nd_, p.encumbrance)
     if p.dropper_stiffness is not None:
         dk = np.full(nd_, float(p.dropper_stiffness))
     else:
         dk = p.dropper_axial_rigidity / dropper_lengths
-    dm = p.dropper_linear_mass * dropper_lengths if dropper_masses is None else dropper_masses
-    for j in range(nd_):
-        lumped[d_cw[j]] += p.clamp_mass_contact + dm[j] / 2
-        if d_top[j] >= 0:
-            lumped[d_top[j]] += p.clamp_mass_messenger + dm[j] / 2
-    # ---- steady arms (interior supports) and messenger support springs
-    sup_x = lay.supports[1:-1]
-    sup_cw = np.array([wdof[CW][cw_index[round(x, 9)]] for x in sup_x], int)
-    lumped[sup_cw] += p.steady_arm_mass
-    springs[sup_cw] += p.steady_arm_stiffness
-    if not rigid_mw:
-        for x in lay.supports:
-            dof = wdof[MW][mw_index[round(x, 9)]]
-            if dof >= 0:
-                springs[dof] += p.messenger_support_stiffness
-    f -= lumped * GRAVITY
-    rows, cols, kv, mv = (np.concatenate(a) for a in zip(*trip))
-    K_w = sp.coo_matrix((kv, (rows, cols)), shape=(n, n)).tocsr() + sp.diags(springs)
-    M = sp.coo_matrix((mv, (rows, cols)), shape=(n, n)).tocsr() + sp.diags(lumped)
-    # dropper springs
+    m.d_cw, m.d_top, m.dk = d_cw, d_top, dk
+    m.dm = p.dropper_linear_mass * dropper_lengths if dropper_masses is None else dropper_masses
+    m.sup_x = lay.supports[1:-1]
+    m.sup_cw = np.array([m.wdof[CW][m.cw_index[round(x, 9)]] for x in m.sup_x], int)
+
+
+def dropper_springs(m: Mesh) -> sp.csr_matrix:
+    """The droppers' tensile springs between their CW and top DOFs (K - K_wires)."""
     dr, dc, dv = [], [], []
-    for j in range(nd_):
-        a, b, k = d_cw[j], d_top[j], dk[j]
+    for j in range(m.d_cw.size):
+        a, b, k = m.d_cw[j], m.d_top[j], m.dk[j]
         dr.append(a); dc.append(a); dv.append(k)
         if b >= 0:
             dr += [b, a, b]; dc += [b, b, a]; dv += [k, -k, -k]
-    K = K_w + sp.coo_matrix((dv, (dr, dc)), shape=(n, n)).tocsr()
+    return sp.coo_matrix((dv, (dr, dc)), shape=(m.n, m.n)).tocsr()
+
+
+def assemble(p: CatenaryParams, element_length: float, dropper_lengths: np.ndarray | None = None,
+             dropper_masses: np.ndarray | None = None) -> FEAssembly:
+    """Mesh (``number``) and assemble every element of ``ELEMENTS``. ``dropper_lengths`` (from
+    the statics) set EA/L stiffness and the dropper wire mass; without them the encumbrance is
+    used as a first guess."""
+    m = number(p, element_length)
+    _droppers(m, dropper_lengths, dropper_masses)
+    n = m.n
+    parts = Parts([], np.zeros(n), np.zeros(n), np.zeros(n))
+    for element in ELEMENTS:
+        element(m, parts)
+    f = parts.f - parts.lumped * GRAVITY
+    rows, cols, kv, mv = (np.concatenate(a) for a in zip(*parts.trip))
+    K_w = sp.coo_matrix((kv, (rows, cols)), shape=(n, n)).tocsr() + sp.diags(parts.springs)
+    M = sp.coo_matrix((mv, (rows, cols)), shape=(n, n)).tocsr() + sp.diags(parts.lumped)
+    K = K_w + dropper_springs(m)
+    xs, wdof, tdof = m.xs, m.wdof, m.tdof
     return FEAssembly(
-        params=p, layout=lay, n=n, K=K.tocsr(), M=M.tocsr(), K_wires=K_w.tocsr(), f_gravity=f,
+        params=p, layout=m.lay, n=n, K=K.tocsr(), M=M.tocsr(), K_wires=K_w.tocsr(), f_gravity=f,
         cw_x=xs[CW], cw_w=wdof[CW], cw_t=tdof[CW],
-        wire_x={CW: xs[CW], MW: xs[MW], **{SW + s: nodes for s, nodes in enumerate(sw_nodes)}},
-        wire_w={CW: wdof[CW], MW: wdof[MW], **{SW + s: w for s, w in enumerate(sw_w)}},
-        wire_t={CW: tdof[CW], MW: tdof[MW], **{SW + s: t for s, t in enumerate(sw_t)}},
-        dropper_cw=d_cw, dropper_top=d_top, dropper_k=dk,
-        support_cw=sup_cw, support_x=sup_x,
+        wire_x={CW: xs[CW], MW: xs[MW], **{SW + s: nodes for s, nodes in enumerate(m.sw_nodes)}},
+        wire_w={CW: wdof[CW], MW: wdof[MW], **{SW + s: w for s, w in enumerate(m.sw_w)}},
+        wire_t={CW: tdof[CW], MW: tdof[MW], **{SW + s: t for s, t in enumerate(m.sw_t)}},
+        dropper_cw=m.d_cw, dropper_top=m.d_top, dropper_k=m.dk,
+        support_cw=m.sup_cw, support_x=m.sup_x,
     )

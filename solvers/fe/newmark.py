@@ -21,10 +21,10 @@ from typing import NamedTuple
 import numba as nb
 import numpy as np
 
-from ..step.active_set import Blocks, Contacts, Droppers, Scratch, settle
+from ..step.active_set import Blocks, Contacts, Droppers, Scratch, contact_force, settle
 from .banded import dia_matvec2, dia_matvec_add, ldl_solve
 from ..step.contact import contact_advance, contact_element, static_penetration
-from ..step.pantograph import PantographState, contact_point, pantograph_end, pantograph_predict
+from ..step.pantograph import PantographState, contact_point, pantograph_correct, pantograph_predict
 from ..step.timestep import newmark_constants
 
 
@@ -129,7 +129,7 @@ def _dropper_elements(Z, W, dr):
     return j_dof, j_w, j_n, Gdd, Hdd
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _predict(cat, dr, state, ds, us, r1, x2, nc):
     """Catenary predictor u* = K_eff^-1 r into ``us``; the droppers as Kelvin-Voigt elements
     (k, c): with the Newmark velocity, the force T0 + k e + c e' at the end of the step is
@@ -144,6 +144,7 @@ def _predict(cat, dr, state, ds, us, r1, x2, nc):
         dia_matvec_add(cat.Cb, x2, r1)
     ldl_solve(cat.Lf, cat.df, r1, us)
     d_cw, d_top, d_k, d_c, d_T0 = dr.cw, dr.top, dr.k, dr.c, dr.T0
+    keff, off, ucw, utop = ds.keff, ds.off, ds.ucw, ds.utop
     for j in range(d_cw.size):
         e0 = -u[d_cw[j]]
         v0 = -v[d_cw[j]]
@@ -152,13 +153,13 @@ def _predict(cat, dr, state, ds, us, r1, x2, nc):
             e0 += u[d_top[j]]
             v0 += v[d_top[j]]
             acc0 += acc[d_top[j]]
-        ds.keff[j] = d_k[j] + a1 * d_c[j]
-        ds.off[j] = d_T0[j] - d_c[j] * (a1 * e0 + a4 * v0 + a5 * acc0)
-        ds.ucw[j] = us[d_cw[j]]
-        ds.utop[j] = us[d_top[j]] if d_top[j] >= 0 else 0.0
+        keff[j] = d_k[j] + a1 * d_c[j]
+        off[j] = d_T0[j] - d_c[j] * (a1 * e0 + a4 * v0 + a5 * acc0)
+        ucw[j] = us[d_cw[j]]
+        utop[j] = us[d_top[j]] if d_top[j] >= 0 else 0.0
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _geometry(step, dt, wire, line, pa, ps, geo, cs, us, delta0, rp, nc):
     """Pantograph predictors and this step's contact geometry: each contact's element, its
     DOFs and weights (fixed DOFs left out) and its predicted penetration ``cs.gstar``."""
@@ -167,7 +168,7 @@ def _geometry(step, dt, wire, line, pa, ps, geo, cs, us, delta0, rp, nc):
     t = step * dt
     for i in range(on.size):
         pantograph_predict(0, i, pa, ps, step, rp, nc)
-        on[i] = contact_element(i, t, line, wire, elem, cw_, cdof, z0)
+        on[i] = contact_element(i, t, line, wire.x, wire.rows, wire.w0, wire.t0, elem, cw_, cdof, z0)
         if not on[i]:
             continue
         q = 0.0
@@ -178,15 +179,16 @@ def _geometry(step, dt, wire, line, pa, ps, geo, cs, us, delta0, rp, nc):
                 c_dof[i, c_n[i]] = cdof[i, a]
                 c_w[i, c_n[i]] = cw_[i, a]
                 c_n[i] += 1
-        gstar[i] = delta0[i] + contact_point(0, i, pa, ps) - z0[i] - q
+        gstar[i] = delta0[i] + contact_point(pa.n_stage[0, i], pa.contact[0, i], ps.zs[0, i]) - z0[i] - q
         if line.irr.shape[1] > 0:
             gstar[i] -= line.irr[i, step]
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _contact_blocks(Z, W, n, on, geo, jel, G, H):
     """This step's contact rows of the compliance blocks: contact-contact (G.cc symmetric from
     H.cc) and contact-dropper in both summation orders (G.cd, H.cd)."""
     c_dof, c_w, c_n = geo[4], geo[5], geo[6]
     j_dof, j_w, j_n = jel
+    Gcc, Gcd, Hcc, Hcd = G.cc, G.cd, H.cc, H.cd
     P = on.size
     nd = j_n.size
     for i in range(P):
@@ -194,7 +196,7 @@ def _contact_blocks(Z, W, n, on, geo, jel, G, H):
             continue
         for k2 in range(P):
             if on[k2]:
-                H.cc[i, k2] = _compliance(Z, W, c_dof[k2], c_w[k2], c_n[k2], c_dof[i], c_w[i], c_n[i])
+                Hcc[i, k2] = _compliance(Z, W, c_dof[k2], c_w[k2], c_n[k2], c_dof[i], c_w[i], c_n[i])
         lo = n                   # droppers with no DOF within the band of the contact's
         hi = -1                  # see none of it: their compliances are exactly 0.0
         for a in range(c_n[i]):
@@ -205,19 +207,19 @@ def _contact_blocks(Z, W, n, on, geo, jel, G, H):
             for a in range(j_n[j]):
                 near = near or lo <= j_dof[j, a] <= hi
             if near:
-                G.cd[i, j] = _compliance(Z, W, c_dof[i], c_w[i], c_n[i], j_dof[j], j_w[j], j_n[j])
-                H.cd[i, j] = _compliance(Z, W, j_dof[j], j_w[j], j_n[j], c_dof[i], c_w[i], c_n[i])
+                Gcd[i, j] = _compliance(Z, W, c_dof[i], c_w[i], c_n[i], j_dof[j], j_w[j], j_n[j])
+                Hcd[i, j] = _compliance(Z, W, j_dof[j], j_w[j], j_n[j], c_dof[i], c_w[i], c_n[i])
             else:
-                G.cd[i, j] = 0.0
-                H.cd[i, j] = 0.0
+                Gcd[i, j] = 0.0
+                Hcd[i, j] = 0.0
     for i in range(P):
         for k2 in range(i, P):
             if on[i] and on[k2]:
-                G.cc[i, k2] = H.cc[k2, i]
-                G.cc[k2, i] = H.cc[k2, i]
+                Gcc[i, k2] = Hcc[k2, i]
+                Gcc[k2, i] = Hcc[k2, i]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _update_band(cat, us, sc, m, geo, jel):
     """u = u* + sum_j lambda_j K_eff^-1 b_j, in place on the predictor u* (not read again)."""
     Z, Zr = cat.Z, cat.Zr
@@ -244,7 +246,7 @@ def _update_band(cat, us, sc, m, geo, jel):
                 us[k] += wgt * Z[col, k - col]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _advance(cat, state, us, nc, dt, gamma):
     """End of the step u = u*, with the Newmark velocity and acceleration, and the next step's
     history vectors in the same pass."""
@@ -259,14 +261,18 @@ def _advance(cat, state, us, nc, dt, gamma):
         _history(k, u, v, acc, alpha, beta_r, a0, a1, a2, a3, a4, a5, t1, t2)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _record(step, st, pa, ps, cs, geo, u, sc, m, out, delta0, law, nc):
     """Each pantograph's end of step under its contact force (the lift force where it is not
     on the line: held at rest), and the contact force and height of those on the line."""
     force, height, pan = out[0], out[1], out[2]
     cdof, cw_, z0 = geo[1], geo[2], geo[3]
+    kind, eid, lam = sc.kind, sc.eid, sc.lam
     for i in range(cs.on.size):
-        fc = pantograph_end(0, i, cs.on[i], sc, m, pa, ps, pan, step, nc, st.dt, st.gamma)
+        # not yet on (or past) the line: held at rest under its lift force
+        fc = contact_force(i, kind, eid, lam, m) if cs.on[i] else pa.F_lift[0, i]
+        pantograph_correct(pa.n_stage[0, i], fc, pa.Kc[0, i], ps.z[0, i], ps.zd[0, i], ps.zdd[0, i], ps.zs[0, i],
+                           pan[i], step, nc, st.dt, st.gamma)
         if cs.on[i]:
             force[i, step] = fc
             hgt = z0[i]

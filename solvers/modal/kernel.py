@@ -45,9 +45,9 @@ from typing import NamedTuple
 import numba as nb
 import numpy as np
 
-from ..step.active_set import Blocks, Contacts, Droppers, Scratch, entry, settle
+from ..step.active_set import Blocks, Contacts, Droppers, Scratch, contact_force, entry, settle
 from ..step.contact import contact_advance, contact_element, static_penetration
-from ..step.pantograph import PantographState, contact_point, pantograph_end, pantograph_predict
+from ..step.pantograph import PantographState, contact_point, pantograph_correct, pantograph_predict
 from ..step.timestep import newmark_constants
 from ..step.vectors import FAST, axpy, dot, dot3, matvec, matvec4
 
@@ -320,23 +320,26 @@ def _variants(B, P, S, nm, nd, ns, nsteps, pa, line, law):
     return vs, ps, out
 
 
-@nb.njit(cache=True)
-def _geometry(step, dt, line, md, wire, ik, geo):
+@nb.njit(cache=True, inline="always")
+def _geometry(step, dt, line, wire, HUc, WHUc, ik, geo):
     """The contact geometry of the step (positions are the same for every variant): each
     contact's element, rows, weights and shape psi, and the compliances of the contacts with
-    themselves, each other and the droppers."""
+    themselves, each other and the droppers (``HUc``, ``WHUc``: the dampers' Woodbury rows).
+
+    (Helpers take the arrays they use, not the kernel's tuples: every array a call or an
+    inlined body copies out of a tuple costs an atomic reference count, and a step is short.)"""
     elem, z0, on, nrow, nw, psi, hc, whc, gcc, gdc, gdcf = geo
-    R_e = wire.R_e
-    nr = md.Uc.shape[0]
+    R_e, G_cd, Gf_cd, phi_cw = wire.R_e, wire.G_cd, wire.Gf_cd, wire.phi_cw
+    nr = HUc.shape[0]
     nd = gdc.shape[1]
     P = on.size
     t = step * dt
     for i in range(P):
-        on[i] = contact_element(i, t, line, wire, elem, nw, nrow, z0)
+        on[i] = contact_element(i, t, line, wire.x, wire.rows, wire.w0, wire.t0, elem, nw, nrow, z0)
         if not on[i]:
             continue
         e = elem[i]
-        g = _shape(wire.phi_cw, nrow[i], nw[i], ik, psi[i])
+        g = _shape(phi_cw, nrow[i], nw[i], ik, psi[i])
         for j in range(nd):
             gdc[i, j] = 0.0
             gdcf[i, j] = 0.0
@@ -345,11 +348,11 @@ def _geometry(step, dt, line, md, wire, ik, geo):
             if ra >= 0:
                 wa = nw[i, a]
                 for j in range(nd):
-                    gdc[i, j] += wa * wire.G_cd[ra, j]
-                    gdcf[i, j] += wa * wire.Gf_cd[ra, j]
+                    gdc[i, j] += wa * G_cd[ra, j]
+                    gdcf[i, j] += wa * Gf_cd[ra, j]
         if nr > 0:
-            _cw_combine(md.HUc, nrow[i], nw[i], hc[i])
-            _cw_combine(md.WHUc, nrow[i], nw[i], whc[i])
+            _cw_combine(HUc, nrow[i], nw[i], hc[i])
+            _cw_combine(WHUc, nrow[i], nw[i], whc[i])
             g -= dot(hc[i], whc[i])
         for a in range(4):
             for c in range(4):
@@ -365,15 +368,15 @@ def _geometry(step, dt, line, md, wire, ik, geo):
 
 
 @nb.njit(cache=True)
-def _damper_predictor(md, dm, ik, kfac, vs, wb):
+def _damper_predictor(md, ik, kfac, beta_d, pr, hv, gv, gv32, gnorm, wb):
     """Modal predictor q* = K^-1 r: its diagonal part came with the last update (``_advance``);
     the discrete dampers add their Woodbury part here, for every variant."""
     Uc, damp_s, Hc, Wd = md.Uc, md.damp_s, md.Hc, md.Wd
     y1, tt, sst, tmp = wb[0], wb[1], wb[2], wb[3]
     nr = Uc.shape[0]
     nm = ik.size
-    for b in range(vs.pr.shape[0]):
-        prb, hvb = vs.pr[b], vs.hv[b]
+    for b in range(pr.shape[0]):
+        prb, hvb = pr[b], hv[b]
         for j in range(nr):
             y1[j] = dot(Uc[j], prb)
             tmp[j] = damp_s[j] * dot(Uc[j], hvb)       # S Uc h
@@ -386,111 +389,84 @@ def _damper_predictor(md, dm, ik, kfac, vs, wb):
             if sst[j] != 0.0:
                 for k in range(nm):
                     prb[k] += ik[k] * sst[j] * Uc[j, k]
-        vs.gnorm[b] = _dropper_vector(prb, hvb, kfac, dm.beta, vs.gv[b], vs.gv32[b])
+        gnorm[b] = _dropper_vector(prb, hvb, kfac, beta_d, gv[b], gv32[b])
 
 
-@nb.njit(cache=True)
-def _dropper_forces(dm, eps_fac, vs):
+@nb.njit(cache=True, inline="always")
+def _dropper_forces(dm, eps_fac, gv, gv32, gnorm, flow, fstar, fex):
     """Predicted dropper forces of every variant: screened in single precision (a dropper whose
     force the bound cannot place on one side of zero gets its exact F*_j in ``settle``), or
     exact in double precision without the screen."""
     d_T0, d_k, ud_norm = dm.T0, dm.k, dm.ud_norm
     nd = d_T0.size
-    B = vs.gv.shape[0]
-    flow, fstar, fex = vs.flow, vs.fstar, vs.fex
+    B = gv.shape[0]
     if dm.Ud32.shape[0] == nd and nd > 0:
-        _screen(dm.Ud32, vs.gv32, flow)
+        _screen(dm.Ud32, gv32, flow)
         for b in range(B):
-            eps = eps_fac * vs.gnorm[b]
+            eps = eps_fac * gnorm[b]
             for j in range(nd):
                 flow[b, j] = (d_T0[j] + d_k[j] * flow[b, j]) - (d_k[j] * (eps * ud_norm[j] + 1e-30)
                                                                  + 1e-12 * abs(d_T0[j]))
                 fex[b, j] = False
     elif nd > 0:
+        Ud = dm.Ud
         for b in range(B):
-            matvec4(dm.Ud, vs.gv[b], fstar[b], 0.0)
+            matvec4(Ud, gv[b], fstar[b], 0.0)
             for j in range(nd):
                 fstar[b, j] = d_T0[j] + d_k[j] * fstar[b, j]
                 fex[b, j] = True
 
 
-@nb.njit(cache=True)
-def _gaps(b, step, dm, line, pa, ps, geo, vs, rp, nc):
-    """Variant b before its solve: exact forces of its slack droppers, the pantograph
-    predictors and each contact's predicted penetration."""
-    gvb, fsb, feb, slb = vs.gv[b], vs.fstar[b], vs.fex[b], vs.slack[b]
+@nb.njit(cache=True, inline="always")
+def _exact_slack(T0, k, Ud, ratio, gvb, fsb, feb, slb):
+    """The exact predicted force of each slack dropper the screen left bounded; droppers that
+    never go slack (ratio >= 1) cleared. Returns the exact forces evaluated."""
+    n_ex = 0
     for j in range(slb.size):
         if slb[j] and not feb[j]:
-            fsb[j] = dm.T0[j] + dm.k[j] * dot(dm.Ud[j], gvb)
+            fsb[j] = T0[j] + k[j] * dot(Ud[j], gvb)
             feb[j] = True
-            vs.n_exact[b] += 1
-    for i in range(geo.on.size):
-        pantograph_predict(b, i, pa, ps, step, rp, nc)
-        if geo.on[i]:
-            vs.ystar[b, i] = dot(geo.psi[i], vs.pr[b])
-            vs.gstar[b, i] = vs.delta0[b, i] + contact_point(b, i, pa, ps) - geo.z0[i] - vs.ystar[b, i]
-            if line.irr.shape[1] > 0:
-                vs.gstar[b, i] -= line.irr[i, step]
+            n_ex += 1
     for j in range(slb.size):
-        if dm.ratio[j] >= 1.0:
+        if ratio[j] >= 1.0:
             slb[j] = False
+    return n_ex
 
 
-@nb.njit(cache=True)
-def _modal_force(md, dm, geo, sc, m, fv, wb):
+@nb.njit(cache=True, inline="always")
+def _modal_force(kind, eid, lam, m, psi, Ud, md, hc, fv, acc, coef):
     """fv = F + Uc^T coef, F = sum lam Phi^T b: the modal force of this step's corrections
-    (the discrete dampers' Woodbury part in ``coef``)."""
-    kind, eid, lam = sc.kind, sc.eid, sc.lam
-    nr = md.Uc.shape[0]
-    acc, coef = wb[4], wb[5]
+    (the discrete dampers' Woodbury part in ``coef``; ``acc``, ``coef`` scratch (nr))."""
     for k in range(fv.size):
         fv[k] = 0.0
     for r in range(m):
         if kind[r] == 0:
-            axpy(lam[r], geo.psi[eid[r]], fv)
+            axpy(lam[r], psi[eid[r]], fv)
         else:
-            axpy(lam[r], dm.Ud[eid[r]], fv)
+            axpy(lam[r], Ud[eid[r]], fv)
+    nr = acc.size
     if nr > 0:
+        Uc, HUd = md.Uc, md.HUd
         for j in range(nr):
             acc[j] = 0.0                   # Uc Dh^-1 F
         for r in range(m):
             if kind[r] == 0:
-                axpy(lam[r], geo.hc[eid[r]], acc)
+                axpy(lam[r], hc[eid[r]], acc)
             else:
                 for j in range(nr):
-                    acc[j] += lam[r] * md.HUd[j, eid[r]]
+                    acc[j] += lam[r] * HUd[j, eid[r]]
         matvec(md.Wd, acc, coef)
         for j in range(nr):
             if coef[j] != 0.0:
-                axpy(-coef[j], md.Uc[j], fv)
+                axpy(-coef[j], Uc[j], fv)
 
 
-@nb.njit(cache=True)
-def _record(b, step, st, law, pa, ps, geo, G, vs, sc, m, out, nc):
-    """Variant b's pantographs at the end of the step under their contact forces (the lift
-    force where not on the line), and the contact force and height of those on the line."""
-    force, height, pan = out[0], out[1], out[2]
-    kind, eid, lam = sc.kind, sc.eid, sc.lam
-    for i in range(geo.on.size):
-        fc = pantograph_end(b, i, geo.on[i], sc, m, pa, ps, pan[b], step, nc, st.dt, st.gamma)
-        if geo.on[i]:
-            force[b, i, step] = fc
-            hgt = geo.z0[i] + vs.ystar[b, i]
-            for r in range(m):
-                hgt += entry(0, i, kind[r], eid[r], G) * lam[r]
-            height[b, i, step] = hgt
-            contact_advance(i, vs.gap[b, i], vs.delta_prev[b], vs.v_imp[b], vs.dlin[b], vs.delta0[b], st.dt,
-                            law.v_min)
-
-
-@nb.njit(cache=True)
-def _supports(b, step, sm, geo, qb, sc, m, sup):
-    """Support uplift of variant b: modes + residual of this step's forces."""
-    ns = sm.phi_s.shape[0]
-    kind, eid, lam = sc.kind, sc.eid, sc.lam
-    nrow, nw, R_sc, R_sd = geo.nrow, geo.nw, sm.R_sc, sm.R_sd
+@nb.njit(cache=True, inline="always")
+def _supports(kind, eid, lam, m, phi_s, R_sc, R_sd, nrow, nw, qb, sup_step):
+    """Support uplift of a variant at this step: modes + residual of this step's forces."""
+    ns = phi_s.shape[0]
     if ns > 0:
-        matvec4(sm.phi_s, qb, sup[b, :, step], 0.0)
+        matvec4(phi_s, qb, sup_step, 0.0)
     for s_ in range(ns):
         u = 0.0
         for r in range(m):
@@ -501,38 +477,7 @@ def _supports(b, step, sm, geo, qb, sc, m, sup):
                         u += lam[r] * nw[i, a] * R_sc[s_, nrow[i, a]]
             else:
                 u += lam[r] * R_sd[s_, eid[r]]
-        sup[b, s_, step] += u
-
-
-@nb.njit(cache=True)
-def _step_variant(b, step, md, dm, wire, sm, pa, line, law, st, geo, vs, ps, out, sw, nc):
-    """Variant b's step after the shared geometry and the dropper screen: its gaps, the active
-    set / Newton solve, the modal update and its outputs."""
-    ik, diag, kfac, keff_d, no_ext, rp, fv, wb, sc = sw
-    _gaps(b, step, dm, line, pa, ps, geo, vs, rp, nc)
-    G = Blocks(geo.gcc, geo.gdc, geo.gdcf, wire.Gf_dd)
-    cs = Contacts(geo.on, vs.closed[b], vs.gstar[b], pa.head[b], vs.dlin[b], vs.delta_prev[b], vs.v_imp[b],
-                  vs.gap[b])
-    gvb = vs.gv[b]
-    ds = Droppers(vs.slack[b], dm.ratio, keff_d, vs.fstar[b], no_ext, no_ext, vs.fex[b], vs.flow[b], dm.Ud, gvb,
-                  dm.T0, dm.k)
-    m, it, unconv, n_ex = settle(cs, law, st.dt, ds, G, G, sc, st.max_iter)
-    vs.n_exact[b] += n_ex
-    if unconv:
-        vs.unconverged[b] += 1
-    if it > vs.max_iter[b]:
-        vs.max_iter[b] = it
-    _modal_force(md, dm, geo, sc, m, fv, wb)
-    qb = vs.q[b]
-    vs.gnorm[b] = _advance(qb, vs.qd[b], vs.qdd[b], vs.pr[b], vs.hv[b], gvb, vs.gv32[b], fv, ik, diag, nc,
-                           st.dt, st.gamma, kfac, dm.beta)
-    slb = vs.slack[b]
-    for j in range(slb.size):
-        if slb[j]:
-            vs.slack_steps[b] += 1
-            break
-    _record(b, step, st, law, pa, ps, geo, G, vs, sc, m, out, nc)
-    _supports(b, step, sm, geo, qb, sc, m, out[3])
+        sup_step[s_] += u
 
 
 @nb.njit(cache=True, nogil=True)
@@ -554,32 +499,82 @@ def integrate(md, dm, wire, sm, pa, line, law, st):
     nm = md.w2.size
     nr = md.Uc.shape[0]
     B, P, S = pa.Mp.shape[0], pa.Mp.shape[1], pa.Mp.shape[2]
-    nd = dm.T0.size
-    dt, nsteps = st.dt, st.nsteps
-    nc = newmark_constants(dt, st.beta, st.gamma)
+    T0, k, Ud, ratio, beta_d = dm.T0, dm.k, dm.Ud, dm.ratio, dm.beta
+    nd = T0.size
+    dt, nsteps, gamma = st.dt, st.nsteps, st.gamma
+    nc = newmark_constants(dt, st.beta, gamma)
     a0, a1, a2, a3, a4, a5 = nc
     w2, delta = md.w2, md.delta
     ik = 1.0 / (w2 + a0 + a1 * delta)
-    kfac = 1.0 + a1 * dm.beta          # keff_j = kfac k_j
+    kfac = 1.0 + a1 * beta_d          # keff_j = kfac k_j
     eps_fac = 2.0 * (nm + 2) * U32 / (1.0 - (nm + 2) * U32)
     diag = (ik * (a0 + a1 * delta), ik * (a2 + a4 * delta), ik * (a3 + a5 * delta))   # c_q, c_v, c_a
     vs, ps, out = _variants(B, P, S, nm, nd, sm.phi_s.shape[0], nsteps, pa, line, law)
+    q, qd, qdd, pr, hv, gv, gv32, gnorm, fstar, flow, fex = vs[:11]
+    delta0, delta_prev, v_imp, closed, dlin, gap, gstar, ystar, slack = vs[11:20]
+    force, height, pan, sup = out
     geo = Geometry(np.zeros(P, np.int64), np.zeros(P), np.zeros(P, np.bool_), np.zeros((P, 4), np.int64),
                    np.zeros((P, 4)), np.zeros((P, nm)), np.zeros((P, nr)), np.zeros((P, nr)), np.zeros((P, P)),
                    np.zeros((P, nd)), np.zeros((P, nd)))
+    on, z0, psi, hc = geo.on, geo.z0, geo.psi, geo.hc
+    G = Blocks(geo.gcc, geo.gdc, geo.gdcf, wire.Gf_dd)     # one number per pair: the same blocks for H
     # scratch, reused by one variant after the other: y1, tt, sst, tmp, acc, coef (nr) of the
     # Woodbury parts; the modal force fv; the settle scratch
     wb = (np.zeros(nr), np.zeros(nr), np.zeros(nr), np.zeros(nr), np.zeros(nr), np.zeros(nr))
     maxm = P + nd
     sc = Scratch(np.zeros(maxm, np.int64), np.zeros(maxm, np.int64), np.zeros((maxm, maxm)), np.zeros(maxm),
                  np.zeros(maxm), np.zeros(nd), np.zeros(2))
-    # the droppers' effective stiffness, and a zero predicted extension (it is inside F*_j)
-    sw = (ik, diag, kfac, kfac * dm.k, np.zeros(nd), np.zeros(S), np.zeros(nm), wb, sc)
+    kind, eid, lam = sc.kind, sc.eid, sc.lam
+    keff_d = kfac * k                  # effective stiffness of each dropper
+    no_ext = np.zeros(nd)              # the predicted extension is inside F*_j
+    rp = np.zeros(S)
+    fv = np.zeros(nm)
     for step in range(1, nsteps + 1):
-        _geometry(step, dt, line, md, wire, ik, geo)
+        _geometry(step, dt, line, wire, md.HUc, md.WHUc, ik, geo)
         if nr > 0:
-            _damper_predictor(md, dm, ik, kfac, vs, wb)
-        _dropper_forces(dm, eps_fac, vs)
+            _damper_predictor(md, ik, kfac, beta_d, pr, hv, gv, gv32, gnorm, wb)
+        _dropper_forces(dm, eps_fac, gv, gv32, gnorm, flow, fstar, fex)
         for b in range(B):
-            _step_variant(b, step, md, dm, wire, sm, pa, line, law, st, geo, vs, ps, out, sw, nc)
-    return out[0], out[1], out[2], out[3], vs.slack_steps, vs.max_iter, vs.unconverged, vs.n_exact
+            # ------------ exact forces of the slack droppers, pantograph predictors, gaps
+            gvb, fsb, feb, slb = gv[b], fstar[b], fex[b], slack[b]
+            vs.n_exact[b] += _exact_slack(T0, k, Ud, ratio, gvb, fsb, feb, slb)
+            for i in range(P):
+                pantograph_predict(b, i, pa, ps, step, rp, nc)
+                if on[i]:
+                    ystar[b, i] = dot(psi[i], pr[b])
+                    gstar[b, i] = delta0[b, i] + contact_point(pa.n_stage[b, i], pa.contact[b, i], ps.zs[b, i]) \
+                        - z0[i] - ystar[b, i]
+                    if line.irr.shape[1] > 0:
+                        gstar[b, i] -= line.irr[i, step]
+            # ------------ active set / Newton
+            cs = Contacts(on, closed[b], gstar[b], pa.head[b], dlin[b], delta_prev[b], v_imp[b], gap[b])
+            ds = Droppers(slb, ratio, keff_d, fsb, no_ext, no_ext, feb, flow[b], Ud, gvb, T0, k)
+            m, it, unconv, n_ex = settle(cs, law, dt, ds, G, G, sc, st.max_iter)
+            vs.n_exact[b] += n_ex
+            if unconv:
+                vs.unconverged[b] += 1
+            if it > vs.max_iter[b]:
+                vs.max_iter[b] = it
+            # ------------ update: q = q* + Dh^-1 (F + Uc^T coef), F = sum lam Phi^T b
+            _modal_force(kind, eid, lam, m, psi, Ud, md, hc, fv, wb[4], wb[5])
+            qb = q[b]
+            gnorm[b] = _advance(qb, qd[b], qdd[b], pr[b], hv[b], gvb, gv32[b], fv, ik, diag, nc, dt, gamma, kfac,
+                                beta_d)
+            for j in range(nd):
+                if slb[j]:
+                    vs.slack_steps[b] += 1
+                    break
+            # ------------ pantographs, contact force and height, support uplift
+            for i in range(P):
+                fc = contact_force(i, kind, eid, lam, m) if on[i] else pa.F_lift[b, i]
+                pantograph_correct(pa.n_stage[b, i], fc, pa.Kc[b, i], ps.z[b, i], ps.zd[b, i], ps.zdd[b, i],
+                                   ps.zs[b, i], pan[b, i], step, nc, dt, gamma)
+                if on[i]:
+                    force[b, i, step] = fc
+                    hgt = z0[i] + ystar[b, i]
+                    for r in range(m):
+                        hgt += entry(0, i, kind[r], eid[r], G.cc, G.cd, G.dc, G.dd) * lam[r]
+                    height[b, i, step] = hgt
+                    contact_advance(i, gap[b, i], delta_prev[b], v_imp[b], dlin[b], delta0[b], dt, law.v_min)
+            _supports(kind, eid, lam, m, sm.phi_s, sm.R_sc, sm.R_sd, geo.nrow, geo.nw, qb, sup[b, :, step])
+    return force, height, pan, sup, vs.slack_steps, vs.max_iter, vs.unconverged, vs.n_exact

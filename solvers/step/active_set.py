@@ -96,7 +96,7 @@ class Droppers(NamedTuple):
 
 
 class Blocks(NamedTuple):
-    """Compliance blocks (``entry``): cc[i, k] contact rows and columns, cd[i, j] contact row
+    """Compliance blocks (``entry``, unpacked): cc[i, k] contact rows and columns, cd[i, j] contact row
     i and dropper column j, dc[i, j] dropper row j and contact column i, dd[j, l] dropper
     rows and columns."""
 
@@ -118,120 +118,36 @@ class Scratch(NamedTuple):
     damp: np.ndarray
 
 
-def scratch(P: int, nd: int) -> Scratch:
-    m = P + nd
-    return Scratch(np.zeros(m, np.int64), np.zeros(m, np.int64), np.zeros((m, m)), np.zeros(m), np.zeros(m),
-                   np.zeros(nd), np.zeros(2))
+@nb.njit(cache=True, inline="always")
+def entry(kr, ir, kc, ic, Gcc, Gcd, Gdc, Gdd):
+    """Compliance in the row of element ``(kr, ir)`` to the force of element ``(kc, ic)``
+    (kind 0: contact ir, 1: dropper ir) from the four blocks of a ``Blocks``: Gcc[i, k]
+    contact rows and columns, Gcd[i, j] contact row i and dropper column j, Gdc[i, j] dropper
+    row j and contact column i, Gdd[j, l] dropper rows and columns. A dropper row is its
+    force equation divided by its effective stiffness."""
+    if kr == 0:
+        if kc == 0:
+            return Gcc[ir, ic]
+        return Gcd[ir, ic]
+    if kc == 0:
+        return Gdc[ic, ir]
+    return Gdd[ir, ic]
 
 
 @nb.njit(cache=True, inline="always")
-def entry(kr, ir, kc, ic, G):
-    """Compliance in the row of element ``(kr, ir)`` to the force of element ``(kc, ic)``
-    (kind 0: contact ir, 1: dropper ir) from the four blocks ``G`` (``Blocks``). A dropper
-    row is its force equation divided by its effective stiffness."""
-    if kr == 0:
-        if kc == 0:
-            return G.cc[ir, ic]
-        return G.cd[ir, ic]
-    if kc == 0:
-        return G.dc[ic, ir]
-    return G.dd[ir, ic]
+def contact_force(i, kind, eid, lam, m):
+    """The force of contact i among the ``m`` active elements of a solve (0: open)."""
+    fc = 0.0
+    for r in range(m):
+        if kind[r] == 0 and eid[r] == i:
+            fc = lam[r]
+    return fc
 
 
 @nb.njit(cache=True)
 def _add_row(a, x, y):
     for k in range(x.size):
         y[k] += a * x[k]
-
-
-@nb.njit(cache=True)
-def _system(cs, law, dt, ds, G, sc):
-    """The active elements into sc.kind, sc.eid and their system into sc.A, sc.rhs; returns m."""
-    kind, eid, A, rhs = sc.kind, sc.eid, sc.A, sc.rhs
-    m = 0
-    for i in range(cs.on.size):
-        if cs.on[i] and cs.closed[i]:
-            kind[m] = 0
-            eid[m] = i
-            m += 1
-    for j in range(ds.slack.size):
-        if ds.slack[j]:
-            kind[m] = 1
-            eid[m] = j
-            m += 1
-    for r in range(m):
-        for c in range(m):
-            A[r, c] = entry(kind[r], eid[r], kind[c], eid[c], G)
-        if kind[r] == 0:
-            i = eid[r]
-            dg, rr = contact_row(law.law, law.kc, law.expo, law.restitution, cs.v_imp[i], dt, cs.dlin[i],
-                                 cs.delta_prev[i], sc.damp)
-            A[r, r] += dg + cs.head[i]
-            rhs[r] = cs.gstar[i] + rr
-        else:
-            j = eid[r]
-            A[r, r] -= 1.0 / (ds.keff[j] * (1.0 - ds.ratio[j]))
-            rhs[r] = -(ds.off[j] / ds.keff[j] + ds.utop[j] - ds.ucw[j])
-    return m
-
-
-@nb.njit(cache=True)
-def _check_contacts(cs, law, dt, H, sc, m):
-    """Closed contacts must push, open ones must leave a penetration the law does not push
-    at; returns whether any changed."""
-    kind, eid, lam = sc.kind, sc.eid, sc.lam
-    changed = False
-    for i in range(cs.on.size):
-        if not cs.on[i]:
-            continue
-        dl = cs.gstar[i]
-        own = 0.0
-        for r in range(m):
-            if kind[r] == 0 and eid[r] == i:
-                own = lam[r]
-            dl -= entry(0, i, kind[r], eid[r], H) * lam[r]
-        dl -= cs.head[i] * own
-        cs.gap[i] = dl
-        push = contact_pushes(law.law, dl, cs.delta_prev[i], dt, hc_damping(law.restitution, cs.v_imp[i]))
-        cs.closed[i], cs.dlin[i], ch = contact_check(law.law, cs.closed[i], own, dl, cs.dlin[i], push)
-        changed = changed or ch
-    return changed
-
-
-@nb.njit(cache=True)
-def _check_droppers(ds, H, sc, m):
-    """Taut droppers must stay in tension, slack ones must carry no tension; returns
-    (changed, exact dropper forces evaluated)."""
-    kind, eid, lam, acc = sc.kind, sc.eid, sc.lam, sc.acc
-    slack, ratio, keff, off, exact = ds.slack, ds.ratio, ds.keff, ds.off, ds.exact
-    nd = slack.size
-    n_exact = 0
-    changed = False
-    for j in range(nd):
-        acc[j] = ds.utop[j] - ds.ucw[j]
-    for r in range(m):
-        if kind[r] == 0:
-            _add_row(lam[r], H.dc[eid[r]], acc)
-        else:
-            _add_row(lam[r], H.dd[eid[r]], acc)
-    for j in range(nd):
-        if slack[j] or ratio[j] >= 1.0:
-            continue
-        fj = keff[j] * acc[j]
-        if not exact[j]:
-            if ds.lower[j] + fj >= 0.0:
-                continue                  # in tension whatever the rounding
-            off[j] = ds.T0[j] + ds.kd[j] * dot(ds.Ud[j], ds.gv)
-            exact[j] = True
-            n_exact += 1
-        if off[j] + fj < 0.0:
-            slack[j] = True
-            changed = True
-    for r in range(m):
-        if kind[r] == 1 and lam[r] > 0.0:   # would be in tension again
-            slack[eid[r]] = False
-            changed = True
-    return changed, n_exact
 
 
 @nb.njit(cache=True)
@@ -252,16 +168,85 @@ def settle(cs, law, dt, ds, G, H, sc, max_iter):
     Returns (m, iterations, unconverged, n_exact): the active elements are sc.kind[:m],
     sc.eid[:m] with forces sc.lam[:m]; unconverged: the cap ``max_iter`` was reached with the
     active set or the Newton point still moving (the step is accepted as it stands)."""
+    # the tuples unpacked once, outside the loop (an array taken from a tuple costs a reference
+    # count each time, which the loop would pay on every iteration)
+    on, closed, gstar, head, dlin, delta_prev, v_imp, gap = cs
+    slack, ratio, keff, off, utop, ucw, exact, lower, Ud, gv, T0, kd = ds
+    Gcc, Gcd, Gdc, Gdd = G
+    Hcc, Hcd, Hdc, Hdd = H
+    kind, eid, A, rhs, lam, acc, damp = sc
+    P = on.size
+    nd = slack.size
     n_exact = 0
     it = 0
     while True:
         it += 1
-        m = _system(cs, law, dt, ds, G, sc)
-        solve_forces(sc.A, sc.rhs, sc.lam, m)
-        changed = _check_contacts(cs, law, dt, H, sc, m)
-        ch, n_ex = _check_droppers(ds, H, sc, m)
-        n_exact += n_ex
-        changed = changed or ch
+        m = 0
+        for i in range(P):
+            if on[i] and closed[i]:
+                kind[m] = 0
+                eid[m] = i
+                m += 1
+        for j in range(nd):
+            if slack[j]:
+                kind[m] = 1
+                eid[m] = j
+                m += 1
+        for r in range(m):
+            for c in range(m):
+                A[r, c] = entry(kind[r], eid[r], kind[c], eid[c], Gcc, Gcd, Gdc, Gdd)
+            if kind[r] == 0:
+                i = eid[r]
+                dg, rr = contact_row(law.law, law.kc, law.expo, law.restitution, v_imp[i], dt, dlin[i],
+                                     delta_prev[i], damp)
+                A[r, r] += dg + head[i]
+                rhs[r] = gstar[i] + rr
+            else:
+                j = eid[r]
+                A[r, r] -= 1.0 / (keff[j] * (1.0 - ratio[j]))
+                rhs[r] = -(off[j] / keff[j] + utop[j] - ucw[j])
+        solve_forces(A, rhs, lam, m)
+        changed = False
+        # contacts: closed ones must push, open ones must leave a penetration the law does not push at
+        for i in range(P):
+            if not on[i]:
+                continue
+            dl = gstar[i]
+            own = 0.0
+            for r in range(m):
+                if kind[r] == 0 and eid[r] == i:
+                    own = lam[r]
+                dl -= entry(0, i, kind[r], eid[r], Hcc, Hcd, Hdc, Hdd) * lam[r]
+            dl -= head[i] * own
+            gap[i] = dl
+            push = contact_pushes(law.law, dl, delta_prev[i], dt, hc_damping(law.restitution, v_imp[i]))
+            closed[i], dlin[i], ch = contact_check(law.law, closed[i], own, dl, dlin[i], push)
+            changed = changed or ch
+        # droppers: taut ones must stay in tension, slack ones must carry no tension
+        for j in range(nd):
+            acc[j] = utop[j] - ucw[j]
+        for r in range(m):
+            if kind[r] == 0:
+                _add_row(lam[r], Hdc[eid[r]], acc)
+            else:
+                _add_row(lam[r], Hdd[eid[r]], acc)
+        for j in range(nd):
+            if slack[j] or ratio[j] >= 1.0:
+                continue
+            fj = keff[j] * acc[j]
+            if not exact[j]:
+                if lower[j] + fj >= 0.0:
+                    continue                  # in tension whatever the rounding
+                off[j] = T0[j] + kd[j] * dot(Ud[j], gv)
+                exact[j] = True
+                n_exact += 1
+            if off[j] + fj < 0.0:
+                slack[j] = True
+                changed = True
+        for r in range(m):
+            if kind[r] == 1 and lam[r] > 0.0:   # would be in tension again
+                slack[eid[r]] = False
+                changed = True
         if not changed:
             return m, it, False, n_exact
         if it >= max_iter:

@@ -45,18 +45,17 @@ def locate(xp, cw_x, e, w):
     return e
 
 
-@nb.njit(cache=True)
-def contact_element(i, t, line, wire, elem, nw, nrow, z0):
+@nb.njit(cache=True, inline="always")
+def contact_element(i, t, line, x, rows, w0, t0, elem, nw, nrow, z0):
     """Pantograph i at time t (``line``: ``timestep.Line``): False where it is not on the line;
-    else its contact-wire element (``elem[i]``, searched forward), the Hermite weights ``nw[i]``
-    of its point, the wire's rows of the element's four DOFs ``nrow[i]`` (``wire.rows`` (n, 2):
-    each node's displacement and rotation row, -1 fixed) and the static height ``z0[i]``
-    there (``wire.w0``, ``wire.t0``)."""
+    else its contact-wire element (``elem[i]``, searched forward among the nodes ``x``), the
+    Hermite weights ``nw[i]`` of its point, the wire's rows of the element's four DOFs
+    ``nrow[i]`` (``rows`` (n, 2): each node's displacement and rotation row, -1 fixed) and the
+    static height ``z0[i]`` there (``w0``, ``t0``: each node's static height and slope)."""
     xp = line.x_start[i] + line.speed * t
     if not (xp >= 0.0 and xp <= line.x_end):
         return False
-    rows, w0, t0 = wire.rows, wire.w0, wire.t0
-    e = locate(xp, wire.x, elem[i], nw[i])
+    e = locate(xp, x, elem[i], nw[i])
     elem[i] = e
     nrow[i, 0] = rows[e, 0]
     nrow[i, 1] = rows[e, 1]

@@ -11,13 +11,15 @@ preloads balance there, so in displacements from that state
     M z'' + C z' + K z = (F_lift - F_c) c + k_b z_b + c_b z_b'
 
 whichever mass the lift force acts on (the forces are constant at constant speed). A new
-pantograph model (two strips, a multibody linearisation) is one builder of a ``LinearForm``.
+pantograph model (two strips, a multibody linearisation) is one builder of a ``LinearForm``,
+registered by name (``register``; ``PantographParams.model`` picks it, its own parameters in
+``PantographParams.parameters``); ``linear_form`` builds any registered model's form.
 
-``linear_form`` builds the lumped chain (c = e_head, the base on the lowest stage) with the
-collector head's elastic modes (``head_modes``) appended as coordinates after the chain's.
-``newmark_arrays`` gives every kernel the Newmark step matrices of a set of pantographs and
-``base_arrays`` their base excitation per step; ``pantograph_predict`` and
-``pantograph_correct`` are the two halves of a step (numba).
+The built-in model "lumped" (``lumped_form``) is the lumped chain (c = e_head, the base on the
+lowest stage) with the collector head's elastic modes (``head_modes``) appended as coordinates
+after the chain's. ``pantograph_arrays`` gives every kernel the Newmark step matrices and the
+base excitation per step of a set of pantographs (``PantographArrays``); ``pantograph_predict``
+and ``pantograph_correct`` are the two halves of a step (numba).
 """
 from __future__ import annotations
 
@@ -274,11 +276,6 @@ def pantograph_arrays(pantos: list[PantographParams], n: int, dt: float, beta: f
         c, Kc, head, kb, cb, zb, zbd)))
 
 
-def pantograph_state(pa: PantographArrays) -> PantographState:
-    """Every pantograph at rest in its reference state."""
-    return PantographState(*(np.zeros(pa.contact.shape) for _ in range(4)))
-
-
 def base_arrays(pantos: list[PantographParams], n: int, dt: float, nsteps: int) -> tuple[np.ndarray, np.ndarray]:
     """(z_b, z_b') of each pantograph's base at every step (n, nsteps + 1); (n, 0) each when
     no pantograph has a base motion (the kernels then skip the term)."""
@@ -293,7 +290,7 @@ def base_arrays(pantos: list[PantographParams], n: int, dt: float, nsteps: int) 
     return zb, zbd
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def pantograph_predict(b, i, pa, ps, step, rp, nc):
     """Newmark predictor of pantograph i of variant b without contact force:
     zs = K_eff^-1 (F_lift c + k_b z_b + c_b z_b' + history) at the end of step ``step``
@@ -326,47 +323,29 @@ def pantograph_predict(b, i, pa, ps, step, rp, nc):
 
 
 @nb.njit(cache=True, inline="always")
-def contact_point(b, i, pa, ps):
-    """Height of pantograph i's contact point, c . zs (zero entries of c skipped)."""
+def contact_point(ns, cvec, zs):
+    """Height of a pantograph's contact point, c . zs over its ``ns`` coordinates (its rows of
+    ``PantographArrays.contact`` and ``PantographState.zs``; zero entries of c skipped)."""
     s = 0.0
-    cvec, zs = pa.contact[b, i], ps.zs[b, i]
-    for a in range(pa.n_stage[b, i]):
+    for a in range(ns):
         if cvec[a] != 0.0:
             s += cvec[a] * zs[a]
     return s
 
 
-@nb.njit(cache=True)
-def pantograph_correct(b, i, fc, pa, ps, pan, step, nc, dt, gamma):
-    """Pantograph i of variant b at the end of the step under contact force fc:
-    z = zs - fc K_eff^-1 c; its coordinates into ``pan[i, :, step]``."""
+@nb.njit(cache=True, inline="always")
+def pantograph_correct(ns, fc, Kc, z, zd, zdd, zs, pan, step, nc, dt, gamma):
+    """A pantograph at the end of the step under contact force fc: z = zs - fc K_eff^-1 c
+    (its rows of ``PantographArrays.Kc`` and of the ``PantographState``); its coordinates into
+    ``pan[:, step]``. (The kernels pass the rows, not the tuples: an array taken from a tuple
+    costs a reference count, and this runs every step.)"""
     a0, _, a2, a3, _, _ = nc
-    Kc = pa.Kc[b, i]
-    z, zd, zdd, zs = ps.z[b, i], ps.zd[b, i], ps.zdd[b, i], ps.zs[b, i]
-    for a in range(pa.n_stage[b, i]):
+    for a in range(ns):
         znew = zs[a] - fc * Kc[a]
         anew = a0 * (znew - z[a]) - a2 * zd[a] - a3 * zdd[a]
         zd[a] += dt * ((1.0 - gamma) * zdd[a] + gamma * anew)
         zdd[a] = anew
         z[a] = znew
-        pan[i, a, step] = znew
-
-
-@nb.njit(cache=True)
-def pantograph_end(b, i, on, sc, m, pa, ps, pan, step, nc, dt, gamma):
-    """End of step of pantograph i of variant b: its contact force -- the force of contact i
-    among the ``m`` active elements of the step's solve (``sc``: ``active_set.Scratch``), or
-    the lift force where it is not on the line (held at rest) -- and the correction under it
-    (``pantograph_correct``); returns the force."""
-    fc = 0.0
-    if on:
-        for r in range(m):
-            if sc.kind[r] == 0 and sc.eid[r] == i:
-                fc = sc.lam[r]
-    else:
-        fc = pa.F_lift[b, i]
-    pantograph_correct(b, i, fc, pa, ps, pan, step, nc, dt, gamma)
-    return fc
-
+        pan[a, step] = znew
 
 register("lumped", lumped_form, lumped_static_stiffness)

@@ -162,3 +162,30 @@ def test_hermite_interpolation_reproduces_cubics():
         f = lambda t: 2 + 3 * t - t**2 + 0.5 * t**3
         df = lambda t: 3 - 2 * t + 1.5 * t**2
         assert abs(N @ np.array([f(0), df(0), f(l), df(l)]) - f(s)) < 1e-12
+
+
+def test_a_new_element_is_one_assembly_function(monkeypatch):
+    """``assembly.ELEMENTS`` is the catenary's element list: an element added as one function
+    (here a 2 kg registration mass with a 500 N/m spring at each interior support's contact wire)
+    adds exactly its own terms: M and K change on those diagonal entries only, by the element's
+    values, and its weight enters the load (to the round-off of entries of a few kg, N/m and N:
+    1e-9 absolute; anywhere else they are unchanged bit for bit, equality)."""
+    from solvers.fe import assembly
+
+    base = assemble(SMALL, 1.0)
+
+    def registration_arms(m, parts):
+        parts.lumped[m.sup_cw] += 2.0
+        parts.springs[m.sup_cw] += 500.0
+
+    monkeypatch.setattr(assembly, "ELEMENTS", assembly.ELEMENTS + [registration_arms])
+    new = assemble(SMALL, 1.0)
+    dM = (new.M - base.M).toarray()
+    dK = (new.K - base.K).toarray()
+    expected = np.zeros(base.n)
+    expected[base.support_cw] = 1.0
+    np.testing.assert_allclose(dM, np.diag(2.0 * expected), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(dK, np.diag(500.0 * expected), rtol=0, atol=1e-9)
+    off = expected == 0
+    assert not dM[off].any() and not dK[off].any() and not dM[~off][:, off].any()
+    np.testing.assert_allclose(new.f_gravity - base.f_gravity, -2.0 * 9.81 * expected, rtol=0, atol=1e-9)
