@@ -321,21 +321,22 @@ def _variants(B, P, S, nm, nd, ns, nsteps, pa, line, law):
 
 
 @nb.njit(cache=True, inline="always")
-def _geometry(step, dt, line, wire, HUc, WHUc, ik, geo):
+def _geometry(step, dt, line, cw, HUc, WHUc, ik, geo):
     """The contact geometry of the step (positions are the same for every variant): each
     contact's element, rows, weights and shape psi, and the compliances of the contacts with
-    themselves, each other and the droppers (``HUc``, ``WHUc``: the dampers' Woodbury rows).
+    themselves, each other and the droppers (``cw``: the contact wire's x, rows, w0, t0, phi_cw,
+    R_e, G_cd, Gf_cd; ``HUc``, ``WHUc``: the dampers' Woodbury rows).
 
     (Helpers take the arrays they use, not the kernel's tuples: every array a call or an
     inlined body copies out of a tuple costs an atomic reference count, and a step is short.)"""
     elem, z0, on, nrow, nw, psi, hc, whc, gcc, gdc, gdcf = geo
-    R_e, G_cd, Gf_cd, phi_cw = wire.R_e, wire.G_cd, wire.Gf_cd, wire.phi_cw
+    x, rows, w0, t0, phi_cw, R_e, G_cd, Gf_cd = cw
     nr = HUc.shape[0]
     nd = gdc.shape[1]
     P = on.size
     t = step * dt
     for i in range(P):
-        on[i] = contact_element(i, t, line, wire.x, wire.rows, wire.w0, wire.t0, elem, nw, nrow, z0)
+        on[i] = contact_element(i, t, line, x, rows, w0, t0, elem, nw, nrow, z0)
         if not on[i]:
             continue
         e = elem[i]
@@ -512,6 +513,7 @@ def integrate(md, dm, wire, sm, pa, line, law, st):
     vs, ps, out = _variants(B, P, S, nm, nd, sm.phi_s.shape[0], nsteps, pa, line, law)
     q, qd, qdd, pr, hv, gv, gv32, gnorm, fstar, flow, fex = vs[:11]
     delta0, delta_prev, v_imp, closed, dlin, gap, gstar, ystar, slack = vs[11:20]
+    n_exact, slack_steps, max_iter_used, unconverged = vs[20:]
     force, height, pan, sup = out
     geo = Geometry(np.zeros(P, np.int64), np.zeros(P), np.zeros(P, np.bool_), np.zeros((P, 4), np.int64),
                    np.zeros((P, 4)), np.zeros((P, nm)), np.zeros((P, nr)), np.zeros((P, nr)), np.zeros((P, P)),
@@ -529,15 +531,16 @@ def integrate(md, dm, wire, sm, pa, line, law, st):
     no_ext = np.zeros(nd)              # the predicted extension is inside F*_j
     rp = np.zeros(S)
     fv = np.zeros(nm)
+    cw = (wire.x, wire.rows, wire.w0, wire.t0, wire.phi_cw, wire.R_e, wire.G_cd, wire.Gf_cd)
     for step in range(1, nsteps + 1):
-        _geometry(step, dt, line, wire, md.HUc, md.WHUc, ik, geo)
+        _geometry(step, dt, line, cw, md.HUc, md.WHUc, ik, geo)
         if nr > 0:
             _damper_predictor(md, ik, kfac, beta_d, pr, hv, gv, gv32, gnorm, wb)
         _dropper_forces(dm, eps_fac, gv, gv32, gnorm, flow, fstar, fex)
         for b in range(B):
             # ------------ exact forces of the slack droppers, pantograph predictors, gaps
             gvb, fsb, feb, slb = gv[b], fstar[b], fex[b], slack[b]
-            vs.n_exact[b] += _exact_slack(T0, k, Ud, ratio, gvb, fsb, feb, slb)
+            n_exact[b] += _exact_slack(T0, k, Ud, ratio, gvb, fsb, feb, slb)
             for i in range(P):
                 pantograph_predict(b, i, pa, ps, step, rp, nc)
                 if on[i]:
@@ -550,11 +553,11 @@ def integrate(md, dm, wire, sm, pa, line, law, st):
             cs = Contacts(on, closed[b], gstar[b], pa.head[b], dlin[b], delta_prev[b], v_imp[b], gap[b])
             ds = Droppers(slb, ratio, keff_d, fsb, no_ext, no_ext, feb, flow[b], Ud, gvb, T0, k)
             m, it, unconv, n_ex = settle(cs, law, dt, ds, G, G, sc, st.max_iter)
-            vs.n_exact[b] += n_ex
+            n_exact[b] += n_ex
             if unconv:
-                vs.unconverged[b] += 1
-            if it > vs.max_iter[b]:
-                vs.max_iter[b] = it
+                unconverged[b] += 1
+            if it > max_iter_used[b]:
+                max_iter_used[b] = it
             # ------------ update: q = q* + Dh^-1 (F + Uc^T coef), F = sum lam Phi^T b
             _modal_force(kind, eid, lam, m, psi, Ud, md, hc, fv, wb[4], wb[5])
             qb = q[b]
@@ -562,7 +565,7 @@ def integrate(md, dm, wire, sm, pa, line, law, st):
                                 beta_d)
             for j in range(nd):
                 if slb[j]:
-                    vs.slack_steps[b] += 1
+                    slack_steps[b] += 1
                     break
             # ------------ pantographs, contact force and height, support uplift
             for i in range(P):
@@ -577,4 +580,4 @@ def integrate(md, dm, wire, sm, pa, line, law, st):
                     height[b, i, step] = hgt
                     contact_advance(i, gap[b, i], delta_prev[b], v_imp[b], dlin[b], delta0[b], dt, law.v_min)
             _supports(kind, eid, lam, m, sm.phi_s, sm.R_sc, sm.R_sd, geo.nrow, geo.nw, qb, sup[b, :, step])
-    return force, height, pan, sup, vs.slack_steps, vs.max_iter, vs.unconverged, vs.n_exact
+    return force, height, pan, sup, slack_steps, max_iter_used, unconverged, n_exact

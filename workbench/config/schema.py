@@ -561,9 +561,15 @@ class Pantograph(_OmitEmpty):
         try:
             full = schema.model_validate(self.parameters).model_dump()
         except ValidationError as exc:
+            from .load import range_text
+
             e = exc.errors()[0]
             where = ".".join(str(x) for x in e["loc"])
-            raise ValueError(f"parameters.{where}: {e['msg']}") from None
+            info = schema.model_fields.get(str(e["loc"][0])) if e["loc"] else None
+            bound = range_text(info) if info is not None else ""
+            about = f"; allowed range {bound}" if bound else ""
+            about += f" ({info.description})" if info is not None and info.description else ""
+            raise ValueError(f"parameters.{where}: {e['msg']}{about}") from None
         self.__dict__["parameters"] = full    # defaults filled in: one case dict (run key) for one model
         return self
 
