@@ -200,7 +200,9 @@ def static_force(p: PantographParams, force_at_reference: float, dh) -> np.ndarr
 
 
 def natural_frequencies(p: PantographParams) -> np.ndarray:
-    """Free (no contact) natural frequencies [Hz]."""
+    """Natural frequencies [Hz] of the pantograph's linear form with its contact point free (no
+    contact force; the car body held): the generalised eigenvalues of (K, M), any registered
+    model's. Used by the head-mode checks (tests/solvers/test_solver_lines.py)."""
     from scipy.linalg import eigh
 
     M, _, K = matrices(p)
