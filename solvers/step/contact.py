@@ -7,9 +7,28 @@ D = 3 (1 - e^2) / (4 v_imp), d the penetration and d' its rate over the step.
 """
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba as nb
 
 PENALTY, HUNT_CROSSLEY = 0, 1
+
+
+class ContactLaw(NamedTuple):
+    """The contact law as the kernels take it: ``law`` (PENALTY or HUNT_CROSSLEY), stiffness
+    ``kc``, exponent ``expo``, ``restitution`` and the floor ``v_min`` on the impact velocity."""
+
+    law: int
+    kc: float
+    expo: float
+    restitution: float
+    v_min: float
+
+
+def contact_law(c) -> ContactLaw:
+    """The kernels' contact law from ``params.ContactParams``."""
+    return ContactLaw(PENALTY if c.law == "penalty" else HUNT_CROSSLEY, float(c.stiffness), float(c.exponent),
+                      float(c.restitution), float(c.min_impact_velocity))
 
 
 @nb.njit(cache=True)
@@ -24,6 +43,26 @@ def locate(xp, cw_x, e, w):
     w[2] = 3.0 * xi * xi - 2.0 * xi ** 3
     w[3] = le * (-xi * xi + xi ** 3)
     return e
+
+
+@nb.njit(cache=True, inline="always")
+def contact_element(i, t, line, x, rows, w0, t0, elem, nw, nrow, z0):
+    """Pantograph i at time t (``line``: ``timestep.Line``): False where it is not on the line;
+    else its contact-wire element (``elem[i]``, searched forward among the nodes ``x``), the
+    Hermite weights ``nw[i]`` of its point, the wire's rows of the element's four DOFs
+    ``nrow[i]`` (``rows`` (n, 2): each node's displacement and rotation row, -1 fixed) and the
+    static height ``z0[i]`` there (``w0``, ``t0``: each node's static height and slope)."""
+    xp = line.x_start[i] + line.speed * t
+    if not (xp >= 0.0 and xp <= line.x_end):
+        return False
+    e = locate(xp, x, elem[i], nw[i])
+    elem[i] = e
+    nrow[i, 0] = rows[e, 0]
+    nrow[i, 1] = rows[e, 1]
+    nrow[i, 2] = rows[e + 1, 0]
+    nrow[i, 3] = rows[e + 1, 1]
+    z0[i] = nw[i, 0] * w0[e] + nw[i, 1] * t0[e] + nw[i, 2] * w0[e + 1] + nw[i, 3] * t0[e + 1]
+    return True
 
 
 @nb.njit(cache=True)

@@ -11,17 +11,20 @@ preloads balance there, so in displacements from that state
     M z'' + C z' + K z = (F_lift - F_c) c + k_b z_b + c_b z_b'
 
 whichever mass the lift force acts on (the forces are constant at constant speed). A new
-pantograph model (two strips, a multibody linearisation) is one builder of a ``LinearForm``.
+pantograph model (two strips, a multibody linearisation) is one builder of a ``LinearForm``,
+registered by name (``register``; ``PantographParams.model`` picks it, its own parameters in
+``PantographParams.parameters``); ``linear_form`` builds any registered model's form.
 
-``linear_form`` builds the lumped chain (c = e_head, the base on the lowest stage) with the
-collector head's elastic modes (``head_modes``) appended as coordinates after the chain's.
-``newmark_arrays`` gives every kernel the Newmark step matrices of a set of pantographs and
-``base_arrays`` their base excitation per step; ``pantograph_predict`` and
-``pantograph_correct`` are the two halves of a step (numba).
+The built-in model "lumped" (``lumped_form``) is the lumped chain (c = e_head, the base on the
+lowest stage) with the collector head's elastic modes (``head_modes``) appended as coordinates
+after the chain's. ``pantograph_arrays`` gives every kernel the Newmark step matrices and the
+base excitation per step of a set of pantographs (``PantographArrays``); ``pantograph_predict``
+and ``pantograph_correct`` are the two halves of a step (numba).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable, NamedTuple, Optional
 
 import numba as nb
 import numpy as np
@@ -72,7 +75,7 @@ def chain_form(p: PantographParams) -> LinearForm:
     return LinearForm(np.diag(p.masses).astype(float), chain_matrix(p.damping), chain_matrix(p.stiffness), c, kb, cb)
 
 
-def linear_form(p: PantographParams) -> LinearForm:
+def lumped_form(p: PantographParams) -> LinearForm:
     """The chain with the head's elastic modes appended (coordinates s .. s + n - 1).
 
     The head's vertical displacement is z_head (the head body's rigid translation) plus
@@ -117,14 +120,46 @@ def linear_form(p: PantographParams) -> LinearForm:
     return LinearForm(M, C, K, c, kb, cb)
 
 
+@dataclass(frozen=True)
+class Model:
+    """A pantograph model: ``build(p)`` its linear form from ``PantographParams`` (its own
+    parameters in ``p.parameters``); ``static_stiffness(p)`` [N/m] where a closed form keeps
+    the model's own arithmetic (None: 1 / (c . K^-1 c) of the linear form)."""
+
+    build: Callable[[PantographParams], LinearForm]
+    static_stiffness: Optional[Callable[[PantographParams], float]] = None
+
+
+MODELS: dict[str, Model] = {}
+
+
+def register(name: str, build: Callable[[PantographParams], LinearForm],
+             static_stiffness: Optional[Callable[[PantographParams], float]] = None) -> None:
+    """Register pantograph model ``name`` (``PantographParams.model``): a builder of its linear
+    form. Registering a name again replaces it (a test or a notebook may redefine a model)."""
+    MODELS[name] = Model(build, static_stiffness)
+
+
+def model(p: PantographParams) -> Model:
+    try:
+        return MODELS[p.model]
+    except KeyError:
+        raise ValueError(f"pantograph model {p.model!r} is not registered (registered: {sorted(MODELS)})") from None
+
+
+def linear_form(p: PantographParams) -> LinearForm:
+    """The linear form of ``p`` from its model's builder (``register``)."""
+    return model(p).build(p)
+
+
 def matrices(p: PantographParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(M, C, K) of the pantograph's linear form (the chain's, with any head modes)."""
     f = linear_form(p)
     return f.M, f.C, f.K
 
 
-def static_stiffness(p: PantographParams) -> float:
-    """k_s [N/m]: the pantograph's stiffness seen at the contact point at rest, dF/dh of the
+def lumped_static_stiffness(p: PantographParams) -> float:
+    """k_s [N/m] of the lumped chain (with its head modes) in closed form; the pantograph's stiffness seen at the contact point at rest, dF/dh of the
     static contact force against the contact point's height (``static_force``).
 
     At rest, with the contact point held at height h above the reference state (contact force
@@ -141,6 +176,21 @@ def static_stiffness(p: PantographParams) -> float:
     return 1.0 / compliance
 
 
+def static_stiffness(p: PantographParams) -> float:
+    """k_s [N/m]: the pantograph's stiffness seen at the contact point at rest, 1 / (c . K^-1 c)
+    of its linear form (``lumped_static_stiffness`` gives the reasoning), or its model's own
+    closed form; a singular K (a mechanism: the contact point floats at constant force) gives 0."""
+    own = model(p).static_stiffness
+    if own is not None:
+        return own(p)
+    f = linear_form(p)
+    try:
+        compliance = float(f.contact @ np.linalg.solve(f.K, f.contact))
+    except np.linalg.LinAlgError:
+        return 0.0
+    return 1.0 / compliance if compliance > 0.0 else 0.0
+
+
 def static_force(p: PantographParams, force_at_reference: float, dh) -> np.ndarray:
     """Static contact force [N] with the contact point ``dh`` [m] above the reference state (the
     working height where the contact force is ``force_at_reference``, the static lift force):
@@ -150,7 +200,9 @@ def static_force(p: PantographParams, force_at_reference: float, dh) -> np.ndarr
 
 
 def natural_frequencies(p: PantographParams) -> np.ndarray:
-    """Free (no contact) natural frequencies [Hz]."""
+    """Natural frequencies [Hz] of the pantograph's linear form with its contact point free (no
+    contact force; the car body held): the generalised eigenvalues of (K, M), any registered
+    model's. Used by the head-mode checks (tests/solvers/test_solver_lines.py)."""
     from scipy.linalg import eigh
 
     M, _, K = matrices(p)
@@ -158,12 +210,13 @@ def natural_frequencies(p: PantographParams) -> np.ndarray:
     return np.sqrt(np.clip(w2, 0, None)) / (2 * np.pi)
 
 
-@dataclass
-class NewmarkArrays:
-    """The kernels' view of n pantographs, padded to the largest form (S coordinates):
-    Mp, Cp, Kinv (n, S, S: M, C and the Newmark K_eff^-1), F_lift (n), n_stage (n, each form's
-    size), contact (n, S: c), Kc (n, S: K_eff^-1 c), head (n: c . K_eff^-1 c, the head's own
-    compliance in the contact row), base_k, base_c (n, S)."""
+class PantographArrays(NamedTuple):
+    """The kernels' view of B x P pantographs (B variants of P pantographs; the FE kernel has
+    B = 1), padded to the largest form (S coordinates): Mp, Cp, Kinv (B, P, S, S: M, C and the
+    Newmark K_eff^-1), F_lift (B, P), n_stage (B, P: each form's size), contact (B, P, S: c),
+    Kc (B, P, S: K_eff^-1 c), head (B, P: c . K_eff^-1 c, the head's own compliance in the
+    contact row), base_k, base_c (B, P, S) and the base motion zb, zbd (B, P, nsteps + 1, or
+    (B, P, 0): none)."""
 
     Mp: np.ndarray
     Cp: np.ndarray
@@ -175,6 +228,17 @@ class NewmarkArrays:
     head: np.ndarray
     base_k: np.ndarray
     base_c: np.ndarray
+    zb: np.ndarray
+    zbd: np.ndarray
+
+
+class PantographState(NamedTuple):
+    """Each pantograph's coordinates z, z', z'' and this step's predictor zs (B, P, S)."""
+
+    z: np.ndarray
+    zd: np.ndarray
+    zdd: np.ndarray
+    zs: np.ndarray
 
 
 def _expand(pantos: list[PantographParams], n: int) -> list[PantographParams]:
@@ -185,8 +249,10 @@ def _expand(pantos: list[PantographParams], n: int) -> list[PantographParams]:
     return list(pantos)
 
 
-def newmark_arrays(pantos: list[PantographParams], n: int, dt: float, beta: float, gamma: float) -> NewmarkArrays:
-    """The Newmark step arrays of ``n`` pantographs (one definition: the same for all)."""
+def pantograph_arrays(pantos: list[PantographParams], n: int, dt: float, beta: float, gamma: float,
+                      nsteps: int, variants: int = 1) -> PantographArrays:
+    """The Newmark step arrays of ``n`` pantographs (one definition: the same for all), as
+    ``variants`` x ``n / variants`` (``PantographArrays``), with their base motion."""
     pantos = _expand(pantos, n)
     forms = [linear_form(p) for p in pantos]
     S = max(f.size for f in forms)
@@ -205,8 +271,11 @@ def newmark_arrays(pantos: list[PantographParams], n: int, dt: float, beta: floa
         for a in range(s):
             Kc[i, a] = sum(Kinv[i, a, b] * c[i, b] for b in range(s) if c[i, b] != 0.0)
         head[i] = sum(c[i, a] * Kc[i, a] for a in range(s) if c[i, a] != 0.0)
-    return NewmarkArrays(Mp, Cp, Kinv, np.array([p.lift_force for p in pantos], float),
-                         np.array([f.size for f in forms], np.int64), c, Kc, head, kb, cb)
+    zb, zbd = base_arrays(pantos, n, dt, nsteps)
+    B = variants
+    return PantographArrays(*(np.ascontiguousarray(x.reshape((B, n // B) + x.shape[1:])) for x in (
+        Mp, Cp, Kinv, np.array([p.lift_force for p in pantos], float), np.array([f.size for f in forms], np.int64),
+        c, Kc, head, kb, cb, zb, zbd)))
 
 
 def base_arrays(pantos: list[PantographParams], n: int, dt: float, nsteps: int) -> tuple[np.ndarray, np.ndarray]:
@@ -223,49 +292,62 @@ def base_arrays(pantos: list[PantographParams], n: int, dt: float, nsteps: int) 
     return zb, zbd
 
 
-@nb.njit(cache=True)
-def pantograph_predict(i, ns, Mp, Cp, Kinv_p, F_lift, cvec, kb, cb, zb, zbd, step,
-                       z, zd, zdd, zs, rp, a0, a1, a2, a3, a4, a5):
-    """Newmark predictor of pantograph i without contact force:
-    zs[i] = K_eff^-1 (F_lift c + k_b z_b + c_b z_b' + history) at the end of step ``step``
-    (``zb``/``zbd`` (P, 0): no base motion). Zero entries of c and zero base terms are
+@nb.njit(cache=True, inline="always")
+def pantograph_predict(b, i, pa, ps, step, rp, nc):
+    """Newmark predictor of pantograph i of variant b without contact force:
+    zs = K_eff^-1 (F_lift c + k_b z_b + c_b z_b' + history) at the end of step ``step``
+    (``nc`` the Newmark constants a0..a5). Zero entries of c and zero base terms are
     skipped, so a rigid chain without base motion adds exactly what it always did."""
+    a0, a1, a2, a3, a4, a5 = nc
+    ns = pa.n_stage[b, i]
+    Mp, Cp, Kinv_p = pa.Mp[b, i], pa.Cp[b, i], pa.Kinv[b, i]
+    cvec, kb, cb = pa.contact[b, i], pa.base_k[b, i], pa.base_c[b, i]
+    z, zd, zdd, zs = ps.z[b, i], ps.zd[b, i], ps.zdd[b, i], ps.zs[b, i]
     for a in range(ns):
         s = 0.0
-        for b in range(ns):
-            s += Mp[i, a, b] * (a0 * z[i, b] + a2 * zd[i, b] + a3 * zdd[i, b])
-            s += Cp[i, a, b] * (a1 * z[i, b] + a4 * zd[i, b] + a5 * zdd[i, b])
+        for c in range(ns):
+            s += Mp[a, c] * (a0 * z[c] + a2 * zd[c] + a3 * zdd[c])
+            s += Cp[a, c] * (a1 * z[c] + a4 * zd[c] + a5 * zdd[c])
         rp[a] = s
     for a in range(ns):
-        if cvec[i, a] != 0.0:
-            rp[a] += F_lift[i] * cvec[i, a]
-    if zb.shape[1] > 0 and (zb[i, step] != 0.0 or zbd[i, step] != 0.0):
-        for a in range(ns):
-            rp[a] += kb[i, a] * zb[i, step] + cb[i, a] * zbd[i, step]
+        if cvec[a] != 0.0:
+            rp[a] += pa.F_lift[b, i] * cvec[a]
+    if pa.zb.shape[2] > 0:
+        zb, zbd = pa.zb[b, i, step], pa.zbd[b, i, step]
+        if zb != 0.0 or zbd != 0.0:
+            for a in range(ns):
+                rp[a] += kb[a] * zb + cb[a] * zbd
     for a in range(ns):
         s = 0.0
-        for b in range(ns):
-            s += Kinv_p[i, a, b] * rp[b]
-        zs[i, a] = s
+        for c in range(ns):
+            s += Kinv_p[a, c] * rp[c]
+        zs[a] = s
 
 
 @nb.njit(cache=True, inline="always")
-def contact_point(i, ns, cvec, zs):
-    """Height of pantograph i's contact point, c . zs (zero entries of c skipped)."""
+def contact_point(ns, cvec, zs):
+    """Height of a pantograph's contact point, c . zs over its ``ns`` coordinates (its rows of
+    ``PantographArrays.contact`` and ``PantographState.zs``; zero entries of c skipped)."""
     s = 0.0
     for a in range(ns):
-        if cvec[i, a] != 0.0:
-            s += cvec[i, a] * zs[i, a]
+        if cvec[a] != 0.0:
+            s += cvec[a] * zs[a]
     return s
 
 
-@nb.njit(cache=True)
-def pantograph_correct(i, ns, fc, zs, Kc, z, zd, zdd, pan, step, a0, a2, a3, dt, gamma):
-    """Pantograph i at the end of the step under contact force fc: z = zs - fc K_eff^-1 c."""
+@nb.njit(cache=True, inline="always")
+def pantograph_correct(ns, fc, Kc, z, zd, zdd, zs, pan, step, nc, dt, gamma):
+    """A pantograph at the end of the step under contact force fc: z = zs - fc K_eff^-1 c
+    (its rows of ``PantographArrays.Kc`` and of the ``PantographState``); its coordinates into
+    ``pan[:, step]``. (The kernels pass the rows, not the tuples: an array taken from a tuple
+    costs a reference count, and this runs every step.)"""
+    a0, _, a2, a3, _, _ = nc
     for a in range(ns):
-        znew = zs[i, a] - fc * Kc[i, a]
-        anew = a0 * (znew - z[i, a]) - a2 * zd[i, a] - a3 * zdd[i, a]
-        zd[i, a] += dt * ((1.0 - gamma) * zdd[i, a] + gamma * anew)
-        zdd[i, a] = anew
-        z[i, a] = znew
-        pan[i, a, step] = znew
+        znew = zs[a] - fc * Kc[a]
+        anew = a0 * (znew - z[a]) - a2 * zd[a] - a3 * zdd[a]
+        zd[a] += dt * ((1.0 - gamma) * zdd[a] + gamma * anew)
+        zdd[a] = anew
+        z[a] = znew
+        pan[a, step] = znew
+
+register("lumped", lumped_form, lumped_static_stiffness)
