@@ -20,6 +20,7 @@ import numpy as np
 import pandas as pd
 
 from .config import ConfigError, build_case, load_component, preset_names
+from .config.convert import register_pantograph_model  # noqa: F401 (the API's names)
 from .config.schema import Case, Catenary, Pantograph
 from .engine import solvers
 from .engine.job import Job

@@ -17,7 +17,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_serializer, model_validator
 
 from ..solver_kinds import kinds as solver_kinds   # the solver registry (workbench/solver_kinds.py)
-from .errors import ConfigError, format_validation_error
+from .errors import ConfigError, format_validation_error, range_text
 from .shared_inputs import InputChanged, read_columns  # noqa: F401 (file inputs pinned by content)
 from .shared_inputs import columns as shared_columns   # read_columns, a large file parsed once
 
@@ -503,8 +503,6 @@ class Pantograph(_OmitEmpty):
         try:
             full = schema.model_validate(self.parameters).model_dump()
         except ValidationError as exc:
-            from .load import range_text
-
             e = exc.errors()[0]
             where = ".".join(str(x) for x in e["loc"])
             info = schema.model_fields.get(str(e["loc"][0])) if e["loc"] else None

@@ -7,7 +7,7 @@
 - ``plan``: ``solver.kind: auto``, the cost model that picks one solver for a whole study;
 - ``execute``: jobs through the store, in this process, on local processes (joblib) or Dask;
 - ``store``: the ``RunStore`` protocol and its file implementation, ``FileStore``;
-- ``plugins``: modules that register solvers or outputs (``WORKBENCH_PLUGINS``).
+- ``plugins``: modules that register solvers, outputs or pantograph models (``WORKBENCH_PLUGINS``).
 
 Nothing is imported here: ``import workbench.engine.store`` loads no solver.
 """

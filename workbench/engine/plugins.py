@@ -43,12 +43,16 @@ def load_env() -> None:
 
 
 def registered_modules() -> tuple[str, ...]:
-    """The modules outside the package whose solvers or outputs are registered in this process."""
+    """The modules outside the package whose solvers, outputs or pantograph models are registered in
+    this process."""
+    from solvers.step import pantograph
+
     from .. import outputs, solver_kinds
 
     mods = [type(s).__module__ for s in solver_kinds.SOLVERS.values()]
+    mods += [getattr(m.build, "__module__", None) for m in pantograph.MODELS.values()]
     mods += [getattr(o.compute, "__module__", None) for o in outputs.OUTPUTS.values() if o.compute is not None]
-    return tuple(dict.fromkeys(m for m in mods if m and not m.startswith("workbench.") and m != "__main__"))
+    return tuple(dict.fromkeys(m for m in mods if m and not m.startswith(("workbench.", "solvers.")) and m != "__main__"))
 
 
 def ensure(modules) -> None:
