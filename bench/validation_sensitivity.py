@@ -21,7 +21,7 @@ VARIANTS = [
     ("Rayleigh alpha 0, beta 0", ["catenary.damping.alpha=0.0", "catenary.damping.beta=0.0"]),
     ("Rayleigh beta 3e-4 s", ["catenary.damping.beta=0.0003"]),
     ("contact wire pre-sag 55 mm", ["catenary.contact_wire.presag=0.055"]),
-    ("uplift 110.5 N", ["pantograph.uplift.static=110.5"]),
+    ("uplift 110.5 N", ["pantograph.lift_force.static=110.5"]),
     ("2nd-order filter", ["analysis.filter_order=2"]),
     ("dt 5e-4 s, h 0.25 m", ["solver.time_step=0.0005", "solver.element_length=0.25"]),
     ("dt 2e-4 s, h 0.25 m", ["solver.time_step=0.0002", "solver.element_length=0.25"]),

@@ -21,7 +21,7 @@ speeds_kmh: [250, 300, 350]
 solver: {kind: fe, stop_after_window: true}
 objective: {output: std}
 parameters:
-  - {path: pantograph.uplift.static}          # F_static 170 N
+  - {path: pantograph.lift_force.static}          # F_static 170 N
   - {path: pantograph.lower_frame.mass}       # m2 4.8 kg
   - {path: pantograph.upper_frame.mass}       # m3 4.63 kg
   - {path: pantograph.head.mass}              # m4 8.5 kg

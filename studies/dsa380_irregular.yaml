@@ -1,6 +1,6 @@
 # Real lines (issue 13): how much a random contact-wire irregularity and car-body motion change
 # sigma of the DSA380 on the seed-004 line (the model of studies/dsa380_recommend.yaml: 14
-# spans of the Datong-Xi'an-like line, refitted uplift law, analysis spans 5-11, modal solver).
+# spans of the Datong-Xi'an-like line, refitted lift-force law, analysis spans 5-11, modal solver).
 # studies/dsa380_irregular_recommended.yaml runs the same for the workbench's seed-004
 # recommendation; docs/FINDINGS.md, "Real lines", compares the two.
 #
@@ -25,9 +25,9 @@ model:
   pantograph: dsa380
   overrides:
     catenary.spans.count: 14
-    pantograph.uplift.aero.a: 0.002084    # refitted uplift law (studies/dsa380_recommend.yaml)
-    pantograph.uplift.aero.b: -0.6270
-    pantograph.uplift.aero.c: 84.08
+    pantograph.lift_force.aero.a: 0.002084    # refitted lift-force law (studies/dsa380_recommend.yaml)
+    pantograph.lift_force.aero.b: -0.6270
+    pantograph.lift_force.aero.c: 84.08
     catenary.irregularity: [{kind: random, rms: 0.002, wavelength_min: 2.0, wavelength_max: 55.0, seed: 1}]
     pantograph.base_motion: [{kind: random, rms: 0.001, frequency_min: 0.5, frequency_max: 3.0, seed: 2}]
     operation.realisations: 10

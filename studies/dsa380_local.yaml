@@ -4,7 +4,7 @@
 #
 # Model: presets datong-xian-like (20 spans x 55 m; linear masses, EI, dropper positions and
 # steady-arm mass are not printed in seed 004 and are this workbench's choices, marked in the
-# preset) and dsa380 (measured parameters; uplift law through the measured mean forces).
+# preset) and dsa380 (measured parameters; lift-force law through the measured mean forces).
 # Seed 004 uses 20 spans at 300/350 km/h (analysis spans 10-16 and 10-15) and 17 spans at
 # 250 km/h (spans 8-12); one study has one line, so all speeds use 20 spans and the analysis
 # section spans 10-15 (supports 9..15, 0-based), the run ending one span after it.
@@ -27,9 +27,9 @@ model:
   catenary: datong-xian-like
   pantograph: dsa380
   overrides:
-    pantograph.uplift.aero.a: 0.002084    # refitted uplift law (see above)
-    pantograph.uplift.aero.b: -0.6270
-    pantograph.uplift.aero.c: 84.08
+    pantograph.lift_force.aero.a: 0.002084    # refitted lift-force law (see above)
+    pantograph.lift_force.aero.b: -0.6270
+    pantograph.lift_force.aero.c: 84.08
 speeds_kmh: [250, 300, 350]
 analysis: {spans: [9, 15]}
 solver: {kind: fe, stop_after_window: true}

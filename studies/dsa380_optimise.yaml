@@ -5,7 +5,7 @@
 # the DSA380 (section 4.1: "during the process of optimization, the static contact force
 # coincided to that of the measured data at the same running speed"; no re-calibration per
 # design: its recommended set's mean forces, 182.69 / 149.33 / 128.38 N, differ from the
-# measured ones), so no `calibration` block here; the refitted uplift law below gives the
+# measured ones), so no `calibration` block here; the refitted lift-force law below gives the
 # measured means for the nominal design. GA then grid descent only, as seed 004: the
 # optional pattern search (options.pattern_search) is left off, its default.
 # Constraints: only the design bounds in seed 004; here also no contact loss and
@@ -40,9 +40,9 @@ model:
   pantograph: dsa380
   overrides:
     catenary.spans.count: 14
-    pantograph.uplift.aero.a: 0.002084    # refitted uplift law (see above)
-    pantograph.uplift.aero.b: -0.6270
-    pantograph.uplift.aero.c: 84.08
+    pantograph.lift_force.aero.a: 0.002084    # refitted lift-force law (see above)
+    pantograph.lift_force.aero.b: -0.6270
+    pantograph.lift_force.aero.c: 84.08
 speeds_kmh: [250, 300, 350]
 analysis: {spans: [5, 11]}
 solver: {kind: modal, element_length: 1.0, stop_after_window: true}   # modal: 4.5x faster than FE here (python -m bench.modal_studies seed004)

@@ -5,7 +5,7 @@
 # 250 km/h, and where the seed-004 recommendation and this workbench's sit against it.
 #
 # Same model, bounds, Gray coding (29 bits) and constraints as studies/dsa380_optimise.yaml
-# (14 spans, analysis spans 6-11, 1 m elements, modal solver, refitted uplift law held for
+# (14 spans, analysis spans 6-11, 1 m elements, modal solver, refitted lift-force law held for
 # every design; sigma <= 0.3 Fm, no contact loss; EN 50367 window off as there). NSGA-II with
 # seed 004's GA size, 100 individuals x 20 generations = 2000 designs x 2 speeds = 4000 runs
 # (sized to run cold in well under 15 minutes on 2 cores, docs/FINDINGS.md).
@@ -28,9 +28,9 @@ model:
   pantograph: dsa380
   overrides:
     catenary.spans.count: 14
-    pantograph.uplift.aero.a: 0.002084    # refitted uplift law (see above)
-    pantograph.uplift.aero.b: -0.6270
-    pantograph.uplift.aero.c: 84.08
+    pantograph.lift_force.aero.a: 0.002084    # refitted lift-force law (see above)
+    pantograph.lift_force.aero.b: -0.6270
+    pantograph.lift_force.aero.c: 84.08
 speeds_kmh: [250, 350]
 analysis: {spans: [5, 11]}
 solver: {kind: modal, element_length: 1.0, stop_after_window: true}   # modal: 4.5x faster than FE here (python -m bench.modal_studies seed004)

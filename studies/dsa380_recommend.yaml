@@ -23,9 +23,9 @@ model:
   pantograph: dsa380
   overrides:
     catenary.spans.count: 14
-    pantograph.uplift.aero.a: 0.002084    # refitted uplift law (see above)
-    pantograph.uplift.aero.b: -0.6270
-    pantograph.uplift.aero.c: 84.08
+    pantograph.lift_force.aero.a: 0.002084    # refitted lift-force law (see above)
+    pantograph.lift_force.aero.b: -0.6270
+    pantograph.lift_force.aero.c: 84.08
 speeds_kmh: [250, 300, 350]
 analysis: {spans: [5, 11]}
 solver: {kind: modal, element_length: 1.0, stop_after_window: true}   # modal: 4.5x faster than FE here (python -m bench.modal_studies seed004)

@@ -28,9 +28,9 @@ model:
   pantograph: dsa380
   overrides:
     catenary.spans.count: 14
-    pantograph.uplift.aero.a: 0.002084    # refitted uplift law (studies/dsa380_recommend.yaml)
-    pantograph.uplift.aero.b: -0.6270
-    pantograph.uplift.aero.c: 84.08
+    pantograph.lift_force.aero.a: 0.002084    # refitted lift-force law (studies/dsa380_recommend.yaml)
+    pantograph.lift_force.aero.b: -0.6270
+    pantograph.lift_force.aero.c: 84.08
     catenary.irregularity: [{kind: random, rms: 0.002, wavelength_min: 2.0, wavelength_max: 55.0, seed: 1}]
     pantograph.base_motion: [{kind: random, rms: 0.001, frequency_min: 0.5, frequency_max: 3.0, seed: 2}]
     operation.realisations: 4

@@ -22,7 +22,7 @@ analysis: {spans: [2, 23]}
 solver: {kind: modal, cutoff_hz: 200, stop_after_window: true}
 objective: {output: std}
 parameters:
-  - {path: pantograph.uplift.static}
+  - {path: pantograph.lift_force.static}
   - {path: pantograph.head.mass}               # m1 11 kg
   - {path: pantograph.head.stiffness}          # k1 13300 N/m
   - {path: pantograph.upper_frame.mass}        # m2 10 kg

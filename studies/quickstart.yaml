@@ -13,7 +13,7 @@ speeds_kmh: [250, 300]
 solver: {stop_after_window: true}
 objective: {output: std}
 parameters:
-  - {path: pantograph.uplift.static}
+  - {path: pantograph.lift_force.static}
   - {path: pantograph.head.mass}
   - {path: pantograph.head.stiffness}
   - {path: pantograph.head.damping}

@@ -140,13 +140,13 @@ def test_cx_oat_findings(tmp_path):
     assert sig[0] < sig[1] < sig[2]
     for v, node in s.items():
         params = node["parameters"]
-        for step, cell in params["pantograph.uplift.static"].items():
+        for step, cell in params["pantograph.lift_force.static"].items():
             assert cell["change_pct"]["mean"] == pytest.approx(100 * float(step), abs=1.0)
         dmean = {p: max(abs(c["change"]["mean"]) for c in cells.values()) for p, cells in params.items()}
-        assert max(dmean, key=dmean.get) == "pantograph.uplift.static"
+        assert max(dmean, key=dmean.get) == "pantograph.lift_force.static"
         for out in ("max", "min") + (("std",) if v in ("250", "350") else ()):
             d = {p: max(abs(c["change"][out]) for c in cells.values()) for p, cells in params.items()}
-            assert max(d, key=d.get) == "pantograph.uplift.static", (v, out, d)
+            assert max(d, key=d.get) == "pantograph.lift_force.static", (v, out, d)
         dstd = max(abs(c["change"]["std"]) for cells in params.values() for c in cells.values())
         assert dstd < sig[2] - sig[0]
     assert s["250"]["nominal"]["contact_loss_pct"] == 0 and s["300"]["nominal"]["contact_loss_pct"] == 0

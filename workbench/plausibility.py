@@ -25,7 +25,7 @@ makes a finished run's statistics doubtful.  Each warning is ``{"code", "message
   (nearly) static compliance, not at its own frequency;
 - ``mean_force``: the mean contact force is far from the lift force.  With the car body at
   rest the pantograph returns to its static state, so over the analysis window the mean contact
-  force equals the total lift force (static + aerodynamic, ``pantograph.uplift``) up to the change of the frame's
+  force equals the total lift force (static + aerodynamic, ``pantograph.lift_force``) up to the change of the frame's
   momentum and damping force across the window; ``MEAN_FORCE_TOLERANCE`` bounds that;
 - ``local_defect_unresolved``: a ``local`` irregularity component (``catenary.irregularity``) is
   shorter than ``DEFECT_STEPS`` time steps of travel or ``DEFECT_ELEMENTS`` wire elements

@@ -16,6 +16,6 @@ parameters:
   - {path: pantograph.upper_frame.mass}
   - {path: pantograph.upper_frame.stiffness}
   - {path: pantograph.lower_frame.damping}
-  - {path: pantograph.uplift.static}
+  - {path: pantograph.lift_force.static}
 options: {steps: [-0.1, 0.1]}
 execution: {jobs: 2}

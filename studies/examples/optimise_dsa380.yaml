@@ -13,7 +13,7 @@ model:
 speeds_kmh: [300]
 solver: {element_length: 1.0, time_step: 0.002}
 objective: {output: std, pantograph: leading}
-calibration: {path: pantograph.uplift.static, target_mean: 140.0, tolerance: 1.0}
+calibration: {path: pantograph.lift_force.static, target_mean: 140.0, tolerance: 1.0}
 parameters:
   - {path: pantograph.upper_frame.mass, bounds: [5, 20], segments: 15}
   - {path: pantograph.lower_frame.mass, bounds: [3, 20], segments: 15}

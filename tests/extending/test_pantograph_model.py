@@ -55,7 +55,7 @@ STRIP = {"strip_mass": 0.5, "strip_stiffness": 5e4, "strip_damping": 10.0}
 PANTOGRAPH = {"name": "en50318-2002-strip", "model": NAME, "parameters": STRIP,
               "head": {"mass": 6.7, "stiffness": 4200.0, "damping": 10.0},
               "lower_frame": {"mass": 15.0, "stiffness": 50.0, "damping": 90.0},
-              "uplift": {"static": 120.0, "applied_to": "lower_frame"}}
+              "lift_force": {"static": 120.0, "applied_to": "lower_frame"}}
 
 
 def test_static_stiffness_is_the_springs_in_series():

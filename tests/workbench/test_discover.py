@@ -35,7 +35,7 @@ def test_params_show_unit_range_value_and_whether_a_study_may_vary_it(capsys):
     rows = {r["path"]: r for r in json.loads(capsys.readouterr().out)}
     head = rows["pantograph.head.mass"]
     assert head["unit"] == "kg" and head["range"] == "(0, 500]" and head["value"] == 8.5 and head["variable"]
-    assert not rows["pantograph.uplift.applied_to"]["variable"]          # a choice is set, not studied
+    assert not rows["pantograph.lift_force.applied_to"]["variable"]          # a choice is set, not studied
     assert "pantograph.upper_frame.mass" in rows                         # cx has three stages
     assert not any(p.startswith("catenary.") for p in rows)              # only what was asked for
     assert main(["params", "--pantograph", "en50318-2002", "--json"]) == 0

@@ -189,7 +189,7 @@ def test_what_counts_as_a_catenary_of_its_own():
                  "solver.element_length", "solver.cutoff_hz"):
         assert structural(path), path
     for path in ("catenary.irregularity.0.rms", "catenary.irregularity.1.amplitude", "pantograph.head.mass",
-                 "pantograph.base_motion.0.rms", "pantograph.uplift.static", "contact.stiffness",
+                 "pantograph.base_motion.0.rms", "pantograph.lift_force.static", "contact.stiffness",
                  "solver.time_step", "operation.speed_kmh", "analysis.filter_cutoff_hz"):
         assert not structural(path), path
 
@@ -242,7 +242,7 @@ def test_a_mixed_study_runs_on_one_solver(tmp_path):
 
 
 ISSUE_PANTOGRAPH = ("pantograph.head.mass", "pantograph.head.stiffness", "pantograph.head.damping",
-                    "pantograph.lower_frame.mass", "pantograph.lower_frame.damping", "pantograph.uplift.static")
+                    "pantograph.lower_frame.mass", "pantograph.lower_frame.damping", "pantograph.lift_force.static")
 
 
 def _oat_deltas(summary: dict) -> dict:

@@ -78,7 +78,7 @@ def test_checker_catches_missing_plotly(chromium, tmp_path):
 CROWDED = ["pantograph.head.mass", "pantograph.head.stiffness", "pantograph.head.damping",
            "pantograph.upper_frame.mass", "pantograph.upper_frame.stiffness", "pantograph.upper_frame.damping",
            "pantograph.lower_frame.mass", "pantograph.lower_frame.stiffness", "pantograph.lower_frame.damping",
-           "pantograph.uplift.static", "catenary.contact_wire.tension", "catenary.messenger_wire.tension"]
+           "pantograph.lift_force.static", "catenary.contact_wire.tension", "catenary.messenger_wire.tension"]
 
 
 def crowded_morris(root: Path) -> Path:

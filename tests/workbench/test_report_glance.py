@@ -27,7 +27,7 @@ GRID = [{"path": "pantograph.head.mass", "bounds": [5, 10], "segments": 7},
 STUDIES = {
     "g_oat": {**SIM, "kind": "oat", "parameters": [{"path": "pantograph.head.mass"},
                                                    {"path": "pantograph.lower_frame.damping"},
-                                                   {"path": "pantograph.uplift.static"}]},
+                                                   {"path": "pantograph.lift_force.static"}]},
     # one GA generation of 4 and a descent capped at one move: the cap is hit while still improving
     "g_opt": {**SIM, "kind": "optimise", "speeds_kmh": [300], "parameters": GRID,
               "options": {"ga": {"population": 4, "generations": 1, "seed": 3}, "descent": {"max_iterations": 1},

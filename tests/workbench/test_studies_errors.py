@@ -65,7 +65,7 @@ CASES = [
      ["parameters.0.path", "no catenary.contact_wire", "metro-rigid"]),
     ("second parameter bad", {**SIM, "parameters": [{"path": "pantograph.head.mass"}, {"path": "catenary.droppers"}]},
      ["parameters.1.path", "is a section"]),
-    ("non-numeric calibration path", {**SIM, "calibration": {"path": "pantograph.uplift.applied_to", "target_mean": 100}},
+    ("non-numeric calibration path", {**SIM, "calibration": {"path": "pantograph.lift_force.applied_to", "target_mean": 100}},
      ["calibration.path", "is one of 'head'"]),
     ("calibration target nan", {**SIM, "calibration": {"target_mean": float("nan")}},
      ["calibration.target_mean", "nan is not a mean contact force", "(0, 1000]"]),

@@ -18,7 +18,7 @@ SMALL = {"model": {"catenary": "en50318-2002", "pantograph": "en50318-2002",
 
 def test_oat_on_a_small_catenary_writes_the_results_contract(tmp_path):
     study = {**SMALL, "kind": "oat",
-             "parameters": [{"path": "pantograph.uplift.static"}, {"path": "catenary.contact_wire.tension"}]}
+             "parameters": [{"path": "pantograph.lift_force.static"}, {"path": "catenary.contact_wire.tension"}]}
     s = run(tmp_path, study)
     folder = tmp_path / "results" / "study"
     assert yaml.safe_load((folder / "study.yaml").read_text())["kind"] == "oat"
@@ -35,12 +35,12 @@ def test_oat_on_a_small_catenary_writes_the_results_contract(tmp_path):
 
     # seed 002: the mean force moves with the static force. +10 % of 120 N is +12 N; the window's
     # mean is 3 % below the uplift (residual inertia/damping terms), so allow 10 % of 12 N
-    node = s["result"]["speeds"]["250"]["parameters"]["pantograph.uplift.static"]
+    node = s["result"]["speeds"]["250"]["parameters"]["pantograph.lift_force.static"]
     assert node["0.1"]["change"]["mean"] == pytest.approx(12.0, rel=0.1)
     assert node["-0.1"]["change"]["mean"] == pytest.approx(-12.0, rel=0.1)
 
     table = runs_table(tmp_path)
-    for col in ("run_key", "point", "speed_kmh", "pantograph", "pantograph.uplift.static",
+    for col in ("run_key", "point", "speed_kmh", "pantograph", "pantograph.lift_force.static",
                 "catenary.contact_wire.tension", "mean", "std", "stat_max", "stat_min", "max", "min",
                 "contact_loss_pct", "contact_loss_count", "uplift_max_mm", "rvpcp_mm", "from_store", "wall_s", "step"):
         assert col in table.columns, col
@@ -98,7 +98,7 @@ def test_each_run_is_computed_once_nominal_included(tmp_path, monkeypatch):
         return real(self, key, case, version, result)
 
     monkeypatch.setattr(FileStore, "put", counting)
-    study = {**SMALL, "kind": "oat", "parameters": [{"path": "pantograph.uplift.static"}]}
+    study = {**SMALL, "kind": "oat", "parameters": [{"path": "pantograph.lift_force.static"}]}
     s = run(tmp_path, study)
     assert len(puts) == len(set(puts)) == 3   # nominal, -10 %, +10 %: each stored once
     assert s["provenance"]["computed"] == 3 and s["provenance"]["store_hits"] == 0

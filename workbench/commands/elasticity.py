@@ -15,7 +15,7 @@ def add_parser(sub) -> None:
                    default=None, help="span index, 0-based (default: a middle span)")
     p.add_argument("--points", type=number(2, 10001, integer=True, what="points along the span"), default=13,
                    help="points along the span (default 13)")
-    p.add_argument("--force", type=number(0, 1000, lo_open=True, what="static uplift force [N]"), default=1.0,
+    p.add_argument("--force", type=number(0, 1000, lo_open=True, what="static upward force on the contact wire [N]"), default=1.0,
                    help="static force [N]; above ~100 N droppers slacken and the answer is nonlinear")
     p.add_argument("--speeds", type=number(0, 600, lo_open=True, what="running speed [km/h]"), nargs="+",
                    default=None, metavar="KMH",

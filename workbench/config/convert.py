@@ -35,10 +35,10 @@ def catenary_params(c: Catenary) -> CatenaryParams:
 
 
 def lift_force(p: Pantograph, speed_kmh: float) -> float:
-    """Total constant lift force on the pantograph [N]: ``pantograph.uplift`` static + a v^2 + b v + c
-    (v in km/h). In the code "uplift" is the contact wire's rise (EN 50318); the force is the lift force."""
-    a = p.uplift.aero
-    return p.uplift.static + a.a * speed_kmh**2 + a.b * speed_kmh + a.c
+    """Total constant lift force on the pantograph [N]: ``pantograph.lift_force`` static + a v^2 + b v + c
+    (v in km/h)."""
+    a = p.lift_force.aero
+    return p.lift_force.static + a.a * speed_kmh**2 + a.b * speed_kmh + a.c
 
 
 # random components: PSD exponents of solvers.step.excitation.random_harmonics (docs/PHYSICS.md, "Real lines")
@@ -129,7 +129,7 @@ def pantograph_params(p: Pantograph, speed_kmh: float) -> PantographParams:
         stiffness=tuple(s.stiffness for _, s in stages),
         damping=tuple(s.damping for _, s in stages),
         lift_force=lift_force(p, speed_kmh),
-        lift_stage=names.index(p.uplift.applied_to),
+        lift_stage=names.index(p.lift_force.applied_to),
         head_modes=tuple((m.frequency, m.modal_mass, m.damping_ratio)
                          + (() if m.participation is None else (m.participation,)) for m in p.head.modes),
         base_motion=base_motion(p),

@@ -111,9 +111,23 @@ def _is_list(model: type[BaseModel], name: str) -> bool:
     return typing.get_origin(ann) is list and _field_model(model, name) is not None
 
 
+# dotted paths renamed, old -> new: a study or ``--set`` written with the old name still reads
+RENAMED_PATHS = {"pantograph.uplift": "pantograph.lift_force"}     # 2026-12-21
+
+
+def current_path(path: str) -> str:
+    """``path`` under today's field names (``RENAMED_PATHS``): 'pantograph.uplift.static' ->
+    'pantograph.lift_force.static'."""
+    for old, new in RENAMED_PATHS.items():
+        if path == old or path.startswith(old + "."):
+            return new + path[len(old):]
+    return path
+
+
 def _walk(path: str, root: type[BaseModel]):
     """(FieldInfo of the last named field, None) along a dotted path whose list fields take an
     item index ('catenary.irregularity.0.amplitude'), or (None, why) where it names no field."""
+    path = current_path(path) if root is Case else path
     model: type[BaseModel] | None = root
     info = None
     parts = path.split(".")
@@ -163,7 +177,7 @@ def _item(node: list, part: str, path: str, where: str):
 def set_path(data: dict, path: str, value: Any) -> None:
     """Set ``data[a][b][c] = value`` for path 'a.b.c', creating sections as needed; a list item by
     its index ('a.0.c': the list must already have that item)."""
-    parts = path.split(".")
+    parts = current_path(path).split(".")
     node = data
     for i, part in enumerate(parts[:-1]):
         where = ".".join(parts[:i + 1])
@@ -186,7 +200,7 @@ def set_path(data: dict, path: str, value: Any) -> None:
 
 
 def get_path(obj: Any, path: str) -> Any:
-    for part in path.split("."):
+    for part in current_path(path).split("."):
         if isinstance(obj, (list, tuple)):
             obj = obj[int(part)]
         else:

@@ -432,7 +432,7 @@ class Head(Stage, _OmitEmpty):
 
 
 class AeroLaw(_Strict):
-    """Aerodynamic uplift a v^2 + b v + c with v in km/h."""
+    """Aerodynamic lift force a v^2 + b v + c with v in km/h."""
 
     a: float = Field(0.0, ge=-1, le=1, description="coefficient of v^2 [N/(km/h)^2]")
     b: float = Field(0.0, ge=-100, le=100, description="coefficient of v [N/(km/h)]")
@@ -442,12 +442,12 @@ class AeroLaw(_Strict):
 StageName = Literal["head", "upper_frame", "lower_frame"]
 
 
-class Uplift(_Strict):
-    """The lift force law on the pantograph, static + aerodynamic (the YAML name ``uplift`` is kept;
-    in the code and the outputs "uplift" is the rise of the contact wire, and this force is the lift force)."""
+class LiftForce(_Strict):
+    """The lift force law on the pantograph, static + aerodynamic (``pantograph.lift_force``; its
+    old name ``uplift`` is still read: "uplift" is the rise of the contact wire, as in the outputs)."""
 
-    static: float = Field(gt=0, le=1000, description="static uplift force [N]")
-    applied_to: StageName = Field("lower_frame", description="stage the uplift acts on")
+    static: float = Field(gt=0, le=1000, description="static lift force [N]")
+    applied_to: StageName = Field("lower_frame", description="stage the lift force acts on")
     aero: AeroLaw = AeroLaw()
 
 
@@ -473,7 +473,7 @@ class Pantograph(_OmitEmpty):
     head: Head
     upper_frame: Optional[Stage] = None
     lower_frame: Optional[Stage] = None
-    uplift: Uplift
+    lift_force: LiftForce
     base_motion: list[BaseMotionComponent] = Field(
         default_factory=list,
         description="vertical motion of the car body under the lowest stage's spring and damper [m]: "
@@ -488,6 +488,16 @@ class Pantograph(_OmitEmpty):
     def _default_model(cls, data):
         if isinstance(data, dict) and data.get("model") == LUMPED_MODEL:   # one case dict for one model
             data = {k: v for k, v in data.items() if k != "model"}
+        return data
+
+    @model_validator(mode="before")
+    @classmethod
+    def _old_names(cls, data):
+        """``uplift``, the lift force's name before 2026-12-21, read as ``lift_force``."""
+        if isinstance(data, dict) and "uplift" in data:
+            if "lift_force" in data:
+                raise ValueError("uplift: the old name of lift_force; give lift_force only")
+            data = {("lift_force" if k == "uplift" else k): v for k, v in data.items()}
         return data
 
     @model_validator(mode="after")
@@ -521,8 +531,8 @@ class Pantograph(_OmitEmpty):
     def _chain(self):
         if self.upper_frame is not None and self.lower_frame is None:
             raise ValueError("upper_frame needs a lower_frame below it (2-mass models use head + lower_frame)")
-        if getattr(self, self.uplift.applied_to) is None:
-            raise ValueError(f"uplift.applied_to: stage '{self.uplift.applied_to}' is not in this pantograph")
+        if getattr(self, self.lift_force.applied_to) is None:
+            raise ValueError(f"lift_force.applied_to: stage '{self.lift_force.applied_to}' is not in this pantograph")
         return self
 
     def stages(self) -> list[tuple[str, Stage]]:

@@ -80,8 +80,23 @@ def canonical_json(obj: Any) -> str:
     return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=True)
 
 
+# Fields renamed after run keys were first computed, by section: the key hashes a case under the
+# fields' first names, so a rename moves no stored run's key (docs/STUDIES.md, "Store and execution").
+KEY_NAMES = {"pantograph": {"lift_force": "uplift"}}    # pantograph.uplift became lift_force, 2026-12-21
+
+
+def key_form(case: dict) -> dict:
+    """The case as its run key hashes it: renamed fields under their first names (``KEY_NAMES``)."""
+    out = case
+    for section, names in KEY_NAMES.items():
+        sub = case.get(section) if isinstance(case, dict) else None
+        if isinstance(sub, dict) and any(n in sub for n in names):
+            out = {**out, section: {names.get(k, k): v for k, v in sub.items()}}
+    return out
+
+
 def run_key(case: dict, version: str) -> str:
-    return hashlib.sha256((canonical_json(case) + "\n" + version).encode()).hexdigest()
+    return hashlib.sha256((canonical_json(key_form(case)) + "\n" + version).encode()).hexdigest()
 
 
 def default_root() -> Path:

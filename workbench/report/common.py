@@ -106,6 +106,7 @@ def model_section(res: Results) -> Section:
         s.add(Note("resolved.json has no nominal case (catenary + pantograph): model summary not available.", "warn"))
     else:
         cat, pan = case.get("catenary", {}), case.get("pantograph", {})
+        lift = "uplift" if "uplift" in pan else "lift_force"   # its name in results written before 2026-12-21
         op, an, sol, con = (case.get(k, {}) or {} for k in ("operation", "analysis", "solver", "contact"))
         spans = cat.get("spans", {}) or {}
         cw, mw, sw = cat.get("contact_wire", {}) or {}, cat.get("messenger_wire", {}) or {}, cat.get("stitch_wire")
@@ -135,9 +136,9 @@ def model_section(res: Results) -> Section:
                 for m in get(pan, "head", "modes"))),
             ("car-body motion", _inputs_text(pan.get("base_motion")) if pan.get("base_motion")
              else "none (the car body at rest)"),
-            ("uplift", f"{fmt(get(pan, 'uplift', 'static'))} N static on {get(pan, 'uplift', 'applied_to', default='—')}"
-                       + (lambda a: "" if not a or not any(a.get(k) for k in "abc") else
-                          f" + aero {fmt(a.get('a'))}·v² + {fmt(a.get('b'))}·v + {fmt(a.get('c'))} N (v in km/h)")(get(pan, "uplift", "aero"))),
+            ("lift force", f"{fmt(get(pan, lift, 'static'))} N static on {get(pan, lift, 'applied_to', default='—')}"
+                           + (lambda a: "" if not a or not any(a.get(k) for k in "abc") else
+                              f" + aero {fmt(a.get('a'))}·v² + {fmt(a.get('b'))}·v + {fmt(a.get('c'))} N (v in km/h)")(get(pan, lift, "aero"))),
             ("contact", _contact_text(con)),
             ("pantographs", f"{fmt(op.get('pantograph_count', 1))}" + (f", {fmt(op.get('spacing'))} m apart" if (op.get("pantograph_count") or 1) > 1 else "")),
             ("speeds", ", ".join(speed_label(v) for v in res.speeds) or "—"),

@@ -24,7 +24,7 @@ def output_columns(res: Results) -> list[str]:
     params = set(res.parameter_paths)
     known = [c for c in OUTPUTS if c in runs.columns]
     other = [c for c in runs.columns if c not in OUTPUTS and c not in RESERVED and c not in params
-             and "." not in c  # dotted names are model fields (e.g. a calibrated uplift), not outputs
+             and "." not in c  # dotted names are model fields (e.g. a calibrated lift force), not outputs
              and pd.api.types.is_numeric_dtype(runs[c]) and not pd.api.types.is_bool_dtype(runs[c])]
     cols = known + other
     obj = res.objective["output"]

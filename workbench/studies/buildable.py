@@ -6,7 +6,7 @@ beyond each bound an optimum sits on.
 force over a working-height range stays within a band.  At rest the lumped chain's static
 force at the contact point's height h0 + dh is F(dh) = F0 - k_s dh (``solvers.step.pantograph.
 static_force``: k_s = 1 / (c . K^-1 c), the springs in series, wherever the lift force acts),
-with F0 = the design's ``pantograph.uplift.static`` (the static force at the working height
+with F0 = the design's ``pantograph.lift_force.static`` (the static force at the working height
 of the nominal case, the model's reference state; with a calibration of that path, the
 calibrated value of each run).  The line is straight, so its extremes are at the ends of the
 working range: g = F_min - min F and g = max F - F_max [N] (``static_force_min``,
@@ -42,7 +42,7 @@ class StaticCharacteristic(BaseModel):
 
     working_range: tuple[float, float] = Field(description=(
         "[h_min, h_max] m: contact-point heights relative to the working height of the nominal case "
-        "(the model's reference state, where the static force is pantograph.uplift.static)"))
+        "(the model's reference state, where the static force is pantograph.lift_force.static)"))
     band: Optional[tuple[float, float]] = Field(None, description="[F_min, F_max] N the static force stays in")
     tolerance_pct: Optional[float] = Field(
         None, gt=0, le=100, description="or: +- % around each design's static force at the working height")
@@ -111,10 +111,10 @@ class Chains:
             p = PantographParams(masses=tuple(s.mass for _, s in stages),
                                  stiffness=tuple(s.stiffness for _, s in stages),
                                  damping=tuple(s.damping for _, s in stages),
-                                 lift_force=case.pantograph.uplift.static,
+                                 lift_force=case.pantograph.lift_force.static,
                                  head_modes=tuple((m.frequency, m.modal_mass, m.damping_ratio)
                                                   for m in case.pantograph.head.modes))
-            self.cache[key] = ([n for n, _ in stages], p, float(case.pantograph.uplift.static))
+            self.cache[key] = ([n for n, _ in stages], p, float(case.pantograph.lift_force.static))
         return self.cache[key]
 
 

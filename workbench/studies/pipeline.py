@@ -323,7 +323,7 @@ def _nominal_with_histories(ctx: Context) -> None:
     """The nominal runs (realisation 0 at each speed) computed once, with their histories, before
     the kind runs: the kind's own nominal runs, the final nominal evaluation and the nominal
     histories written with the results are then store hits, not the same runs again.  Not with a
-    calibration (the nominal's calibrated uplift is only known once it has been calibrated)."""
+    calibration (the nominal's calibrated lift force is only known once it has been calibrated)."""
     if not ctx.model.is_simulation or ctx.calibration is not None:
         return
     cases = [ctx.model.point_jobs({}, v, ctx.runner.version)[0] for v in ctx.speeds]
@@ -390,7 +390,7 @@ def _write_elasticity(folder: Path, ctx: Context) -> None:
 
 
 def optimum_designs(ctx: Context, result: dict) -> dict[float, dict[str, float]]:
-    """speed -> values of the optimum found for that speed (calibrated uplift included), from an
+    """speed -> values of the optimum found for that speed (calibrated lift force included), from an
     optimise result ({"targets": ...}) or a recommend result ({"optima": ...})."""
     targets = (result or {}).get("targets") or (result or {}).get("optima") or {}
     if not isinstance(targets, dict):   # pareto: optima is a list of front points, no per-speed optimum

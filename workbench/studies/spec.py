@@ -13,7 +13,7 @@ from typing import Any, ClassVar, Literal, Optional, Union
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from ..config import ConfigError
-from ..config.load import read_yaml, validate
+from ..config.load import current_path, read_yaml, validate
 from ..config.schema import Analysis, Contact, Solver
 from ..outputs import OUTPUTS as CATALOGUE
 
@@ -92,6 +92,11 @@ class Parameter(_Strict):
     nominal: Optional[float] = Field(None, description="value at the nominal design; default: the model's")
     segments: int = Field(15, ge=1, le=1023, description="optimise: grid segments, 2^bits - 1 (seed 004: 15 or 7)")
 
+    @field_validator("path")
+    @classmethod
+    def _current(cls, v: str) -> str:
+        return current_path(v)     # a renamed field's old path reads as today's (config/load.py)
+
     @model_validator(mode="after")
     def _check(self):
         if self.bounds is not None:
@@ -117,9 +122,14 @@ class Parameter(_Strict):
 
 
 class Calibration(_Strict):
-    """Iterate an uplift force until the mean contact force hits a target (seed 004)."""
+    """Iterate the static lift force until the mean contact force hits a target (seed 004)."""
 
-    path: str = Field("pantograph.uplift.static", description="force adjusted [N]")
+    path: str = Field("pantograph.lift_force.static", description="force adjusted [N]")
+
+    @field_validator("path")
+    @classmethod
+    def _current(cls, v: str) -> str:
+        return current_path(v)
     target_mean: Union[float, dict[float, float]] = Field(
         description="target mean contact force [N], one value or speed_kmh -> value")
     tolerance: float = Field(0.5, gt=0, le=50, description="accepted |mean - target| [N]")
@@ -267,7 +277,7 @@ FORMS = {
     "model": "model: {{catenary: en50318-2002, pantograph: en50318-2002}}",
     "pantographs": "pantographs: {{count: 2, spacing: 200}}",
     "execution": "execution: {{jobs: 2}}",
-    "calibration": "calibration: {{path: pantograph.uplift.static, target_mean: 150}}",
+    "calibration": "calibration: {{path: pantograph.lift_force.static, target_mean: 150}}",
 }
 _EXAMPLE = {"objective": "std", "parameters": "pantograph.head.mass", "scenarios": "benchmark-2015-like",
             "objectives": "std"}

@@ -3,4 +3,4 @@
 name: en50318-2002
 head: {mass: 7.2, stiffness: 4200.0, damping: 10.0}
 lower_frame: {mass: 15.0, stiffness: 50.0, damping: 90.0}
-uplift: {static: 120.0, applied_to: lower_frame}
+lift_force: {static: 120.0, applied_to: lower_frame}

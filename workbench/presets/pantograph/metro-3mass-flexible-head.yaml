@@ -18,4 +18,4 @@ head:
     - {frequency: 1431.0, modal_mass: 0.5, damping_ratio: 0.01}
 upper_frame: {mass: 10.0, stiffness: 7540.0, damping: 0.0}
 lower_frame: {mass: 12.0, stiffness: 3500.0, damping: 120.0}
-uplift: {static: 120.0, applied_to: lower_frame}   # F0 not printed in seed 001: 120 N (uncertain)
+lift_force: {static: 120.0, applied_to: lower_frame}   # F0 not printed in seed 001: 120 N (uncertain)
