@@ -52,7 +52,7 @@ def axes(ctx) -> list[list[float]]:
 
 def plan(ctx):
     """Every combination of the two axes at the one speed, row-major (first parameter slowest)."""
-    from workbench.studies.context import Point
+    from workbench.studies.points import Point
 
     (a, b), (p, q) = axes(ctx), ctx.params
     return [Point({p.path: x, q.path: y}, ctx.speeds[0], {"individual": i * len(b) + j})

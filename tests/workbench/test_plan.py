@@ -152,7 +152,7 @@ def test_iterative_kind_counts_the_budget_or_the_design(tmp_path):
 
 
 def ctx_point(ctx, values):
-    from workbench.studies.context import Point
+    from workbench.studies.points import Point
 
     return Point(values, ctx.speeds[0])
 

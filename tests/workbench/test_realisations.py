@@ -127,7 +127,7 @@ def test_realisations_without_a_random_input_are_refused(capsys):
 
 
 def test_an_optimiser_sees_the_mean_or_mean_plus_k_std_of_the_realisations(tmp_path):
-    from workbench.studies.context import Eval
+    from workbench.studies.points import Eval
     from workbench.studies.pipeline import prepare
 
     study = {"schema": 1, "name": "real_opt", "kind": "optimise",

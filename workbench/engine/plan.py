@@ -415,7 +415,7 @@ class SolverPlan:
             return {"requested": None}
         c = self.choice
         out: dict[str, Any] = {"requested": self.requested, "chosen": c.solver, "unit": "study",
-                               "runs": {c.solver: self.ctx.runs}, "reason": c.reason}
+                               "runs": {c.solver: self.ctx.evaluation.runs}, "reason": c.reason}
         if not self.auto:
             return out
         gs = list(self.groups.values())

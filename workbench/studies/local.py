@@ -19,7 +19,8 @@ from __future__ import annotations
 from pydantic import BaseModel, ConfigDict, Field
 
 from .. import outputs, realisations
-from .context import Context, Eval
+from .context import Context
+from .points import Eval
 from .oat import nominal_text
 from .steps import by_speed, speed_label, step_points
 

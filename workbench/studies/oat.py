@@ -20,7 +20,8 @@ from __future__ import annotations
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from .. import outputs, realisations
-from .context import Context, Eval
+from .context import Context
+from .points import Eval
 from .steps import by_speed, speed_label, step_points
 
 

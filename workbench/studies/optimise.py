@@ -65,7 +65,8 @@ from ..config import ConfigError
 from ..standards import EN50367_STD_RATIO, en50367_mean_window
 from .buildable import (DesignConstraint, StaticCharacteristic, beyond_bound, bound_lines, check_min_damping,
                         constraint_unit, curve, design_constraints, margins_text)
-from .context import Context, Point
+from .context import Context
+from .points import Point
 from .gray import Grid
 from .search import Assessment, DescentOptions, GAOptions, PatternOptions, _O, descent, ga, pattern
 from .optimise_surrogate import SurrogateSearch

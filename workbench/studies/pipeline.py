@@ -16,9 +16,9 @@ import yaml
 
 from ..config import ConfigError
 from .. import study_kinds
-from ..engine.execute import execute
 from ..engine.store import FileStore, atomic_write, canonical_json
-from .context import Context, Point
+from .context import Context
+from .points import Point
 from .spec import Study, checked, read_study
 from .steps import speed_label
 
@@ -162,9 +162,10 @@ def _provenance(ctx: Context, res: dict, wall: float) -> dict:
 
     return {"workbench_version": version("pantograph-workbench"), "solver_version": ctx.runner.version,
             "config_hash": hashlib.sha256(canonical_json(res).encode()).hexdigest()[:16],
-            "runs": ctx.runs, "store_hits": ctx.hits, "computed": len(ctx.session_keys),
+            "runs": ctx.evaluation.runs, "store_hits": ctx.evaluation.hits,
+            "computed": len(ctx.evaluation.session_keys),
             "damaged_records": ctx.store.damage_summary(),
-            "calibration_unconverged": ctx.calibration_unconverged, "wall_s": round(wall, 3),
+            "calibration_unconverged": ctx.evaluation.calibration_unconverged, "wall_s": round(wall, 3),
             "python": platform.python_version(), "packages": {p: version(p) for p in PACKAGES},
             "created": datetime.now(timezone.utc).isoformat(timespec="seconds")}
 
@@ -223,19 +224,19 @@ def _wave_figures(ctx: Context) -> dict | None:
 
 def _trust(ctx: Context, folder: Path) -> tuple[dict, dict, list[str]]:
     """(failed_runs, warnings) of summary.json and the headline lines about them."""
-    failed = {"count": len(ctx.failures), "file": FAILED_RUNS_FILE if ctx.failures else None}
+    failed = {"count": len(ctx.evaluation.failures), "file": FAILED_RUNS_FILE if ctx.evaluation.failures else None}
     by_code: dict[str, int] = {}
-    for w in ctx.warned.values():
+    for w in ctx.evaluation.warned.values():
         for c in w["codes"]:
             by_code[c] = by_code.get(c, 0) + 1
-    warnings = {"runs": len(ctx.warned), "by_code": by_code}
+    warnings = {"runs": len(ctx.evaluation.warned), "by_code": by_code}
     lines = []
-    if ctx.failures:
+    if ctx.evaluation.failures:
         how = ("left out of the indices" if study_kinds.get(ctx.study.kind).sensitivity
                else "treated as infeasible designs")
-        lines.append(f"{len(ctx.failures)} runs failed ({how}); listed in {folder / FAILED_RUNS_FILE}")
+        lines.append(f"{len(ctx.evaluation.failures)} runs failed ({how}); listed in {folder / FAILED_RUNS_FILE}")
     if by_code:
-        lines.append(f"{len(ctx.warned)} runs carry warnings: "
+        lines.append(f"{len(ctx.evaluation.warned)} runs carry warnings: "
                      + ", ".join(f"{c} {n}" for c, n in sorted(by_code.items())) + " (runs.parquet, column warnings)")
     return failed, warnings, lines
 
@@ -327,25 +328,23 @@ def _nominal_with_histories(ctx: Context) -> None:
     if not ctx.model.is_simulation or ctx.calibration is not None:
         return
     cases = [ctx.model.point_jobs({}, v, ctx.runner.version)[0] for v in ctx.speeds]
-    outs = execute(cases, ctx.runner, ctx.store, jobs=ctx.jobs, scheduler=ctx.scheduler, histories=True,
-                   oversubscribe=ctx.oversubscribe, progress=ctx.progress, desc="nominal")
-    ctx.session_keys.update(o.key for o in outs if not o.from_store)   # computed by this study
+    ctx.evaluation.execute(cases, "nominal", histories=True)
 
 
 def _write(folder: Path, ctx: Context, res: dict, summary: dict, nominal) -> None:
     folder.mkdir(parents=True, exist_ok=True)
     failed = folder / FAILED_RUNS_FILE
-    if ctx.failures:
-        atomic_write(failed, lambda fh: fh.write(json.dumps(_clean(list(ctx.failures.values())), indent=1).encode()))
+    if ctx.evaluation.failures:
+        atomic_write(failed, lambda fh: fh.write(json.dumps(_clean(list(ctx.evaluation.failures.values())), indent=1).encode()))
     else:
         failed.unlink(missing_ok=True)
     atomic_write(folder / "study.yaml", lambda fh: fh.write(ctx.text.encode()))
     atomic_write(folder / "resolved.json", lambda fh: fh.write(json.dumps(res, indent=1).encode()))
-    table = pd.DataFrame(ctx.rows)
+    table = pd.DataFrame(ctx.evaluation.rows)
     atomic_write(folder / "runs.parquet", lambda fh: table.to_parquet(fh, index=False))
     per = folder / REALISATIONS_FILE
-    if ctx.realisation_rows:
-        samples = pd.DataFrame(ctx.realisation_rows)
+    if ctx.evaluation.realisation_rows:
+        samples = pd.DataFrame(ctx.evaluation.realisation_rows)
         atomic_write(per, lambda fh: samples.to_parquet(fh, index=False))
     else:
         per.unlink(missing_ok=True)
@@ -354,8 +353,7 @@ def _write(folder: Path, ctx: Context, res: dict, summary: dict, nominal) -> Non
 
         # the histories of realisation 0 (the run the model names)
         cases = [ctx.model.point_jobs(ev.values, v, ctx.runner.version)[0] for v, ev in zip(ctx.speeds, nominal)]
-        outs = execute(cases, ctx.runner, ctx.store, jobs=ctx.jobs, scheduler=ctx.scheduler, histories=True,
-                       oversubscribe=ctx.oversubscribe, progress=ctx.progress, desc="nominal histories")
+        outs = ctx.evaluation.execute(cases, "nominal histories", histories=True)
         for v, o in zip(ctx.speeds, outs):
             if o.error:   # a failed run has no histories (failed_runs.json says why)
                 continue
@@ -418,8 +416,7 @@ def _write_optimum_histories(folder: Path, ctx: Context, result: dict) -> None:
         return
     speeds = sorted(designs)
     cases = [ctx.model.point_jobs(designs[v], v, ctx.runner.version)[0] for v in speeds]
-    outs = execute(cases, ctx.runner, ctx.store, jobs=ctx.jobs, scheduler=ctx.scheduler, histories=True,
-                   oversubscribe=ctx.oversubscribe, progress=ctx.progress, desc="optimum histories")
+    outs = ctx.evaluation.execute(cases, "optimum histories", histories=True)
     for v, o in zip(speeds, outs):
         if o.error:
             continue

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .context import Context, Point
+from .context import Context
+from .points import Point
 
 
 def problem(ctx: Context) -> dict:

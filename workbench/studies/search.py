@@ -25,7 +25,7 @@ from typing import Callable, Literal, Optional
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from .context import Eval
+from .points import Eval
 from .gray import Grid
 
 FAILED = 1e30   # objective and constraint violation given to pymoo for a failed design

@@ -32,7 +32,8 @@ from scipy.stats import norm
 from .. import outputs
 from ..config import ConfigError
 from . import surrogate as sg
-from .context import Context, Point
+from .context import Context
+from .points import Point
 from .sampling import listify
 from .steps import speed_label
 

@@ -2,7 +2,8 @@
 from __future__ import annotations
 
 from ..config import ConfigError
-from .context import Context, Eval, Point
+from .context import Context
+from .points import Eval, Point
 
 
 def step_points(ctx: Context, steps: list[float]) -> list[Point]:
