@@ -224,19 +224,20 @@ def _wave_figures(ctx: Context) -> dict | None:
 
 def _trust(ctx: Context, folder: Path) -> tuple[dict, dict, list[str]]:
     """(failed_runs, warnings) of summary.json and the headline lines about them."""
-    failed = {"count": len(ctx.evaluation.failures), "file": FAILED_RUNS_FILE if ctx.evaluation.failures else None}
+    evaluation = ctx.evaluation
+    failed = {"count": len(evaluation.failures), "file": FAILED_RUNS_FILE if evaluation.failures else None}
     by_code: dict[str, int] = {}
-    for w in ctx.evaluation.warned.values():
+    for w in evaluation.warned.values():
         for c in w["codes"]:
             by_code[c] = by_code.get(c, 0) + 1
-    warnings = {"runs": len(ctx.evaluation.warned), "by_code": by_code}
+    warnings = {"runs": len(evaluation.warned), "by_code": by_code}
     lines = []
-    if ctx.evaluation.failures:
+    if evaluation.failures:
         how = ("left out of the indices" if study_kinds.get(ctx.study.kind).sensitivity
                else "treated as infeasible designs")
-        lines.append(f"{len(ctx.evaluation.failures)} runs failed ({how}); listed in {folder / FAILED_RUNS_FILE}")
+        lines.append(f"{len(evaluation.failures)} runs failed ({how}); listed in {folder / FAILED_RUNS_FILE}")
     if by_code:
-        lines.append(f"{len(ctx.evaluation.warned)} runs carry warnings: "
+        lines.append(f"{len(evaluation.warned)} runs carry warnings: "
                      + ", ".join(f"{c} {n}" for c, n in sorted(by_code.items())) + " (runs.parquet, column warnings)")
     return failed, warnings, lines
 
@@ -334,17 +335,18 @@ def _nominal_with_histories(ctx: Context) -> None:
 def _write(folder: Path, ctx: Context, res: dict, summary: dict, nominal) -> None:
     folder.mkdir(parents=True, exist_ok=True)
     failed = folder / FAILED_RUNS_FILE
-    if ctx.evaluation.failures:
-        atomic_write(failed, lambda fh: fh.write(json.dumps(_clean(list(ctx.evaluation.failures.values())), indent=1).encode()))
+    evaluation = ctx.evaluation
+    if evaluation.failures:
+        atomic_write(failed, lambda fh: fh.write(json.dumps(_clean(list(evaluation.failures.values())), indent=1).encode()))
     else:
         failed.unlink(missing_ok=True)
     atomic_write(folder / "study.yaml", lambda fh: fh.write(ctx.text.encode()))
     atomic_write(folder / "resolved.json", lambda fh: fh.write(json.dumps(res, indent=1).encode()))
-    table = pd.DataFrame(ctx.evaluation.rows)
+    table = pd.DataFrame(evaluation.rows)
     atomic_write(folder / "runs.parquet", lambda fh: table.to_parquet(fh, index=False))
     per = folder / REALISATIONS_FILE
-    if ctx.evaluation.realisation_rows:
-        samples = pd.DataFrame(ctx.evaluation.realisation_rows)
+    if evaluation.realisation_rows:
+        samples = pd.DataFrame(evaluation.realisation_rows)
         atomic_write(per, lambda fh: samples.to_parquet(fh, index=False))
     else:
         per.unlink(missing_ok=True)
