@@ -1,5 +1,5 @@
 """A study's runs and their bookkeeping: ``Evaluation.evaluate(points)`` runs design points
-through the store and the executors (with the optional uplift calibration) and records one
+through the store and the executors (with the optional lift-force calibration) and records one
 ``runs.parquet`` row per run and pantograph (and with realisations one ``realisations.parquet``
 row per realisation), the failed runs, the runs with warnings, and the run counts that
 ``summary.json``'s provenance gives."""
@@ -123,7 +123,7 @@ class Evaluation:
                                                   **scenario, **p.tags})
 
     def _calibrated(self, points: list[Point], desc: str, record: bool) -> list[Eval]:
-        """Secant iteration on the uplift force until |mean - target| <= tolerance (seed 004)."""
+        """Secant iteration on the lift force until |mean - target| <= tolerance (seed 004)."""
         ctx = self.ctx
         cal = ctx.calibration
         force = [float(p.values.get(cal.path, ctx.model.nominal(cal.path))) for p in points]
@@ -143,12 +143,12 @@ class Evaluation:
                 err = mean - cal.target(points[i].speed)
                 if abs(err) <= cal.tolerance:
                     continue
-                slope = 1.0  # mean force ~ uplift + constant: unit slope as a first guess
+                slope = 1.0  # mean force ~ lift force + constant: unit slope as a first guess
                 if prev[i] is not None and abs(force[i] - prev[i][0]) > 1e-12:
                     s = (mean - prev[i][1]) / (force[i] - prev[i][0])
                     slope = s if 0.05 < s < 20 else 1.0
                 prev[i] = (force[i], mean)
-                force[i] = min(max(force[i] - err / slope, 0.01), 1000.0)  # schema range of uplift forces
+                force[i] = min(max(force[i] - err / slope, 0.01), 1000.0)  # schema range of lift forces
                 still.append(i)
             active = still
             if not active:

@@ -72,7 +72,7 @@ def params(study: Study, model, source: str) -> list[Param]:
 
 
 def calibration(study: Study, model, speeds: list[float], source: str):
-    """The study's uplift calibration (or None): on a simulation model, a path of the model, a
+    """The study's lift-force calibration (or None): on a simulation model, a path of the model, a
     target mean at every speed."""
     cal = study.calibration
     if cal is None:
