@@ -1,6 +1,6 @@
 """Worked example: a new pantograph model in one file, registered through the public registry
 without editing the package, run end to end through the Python API (docs/EXTENDING.md,
-"A pantograph model"; /work/notes/extending-pantograph.md).
+"A pantograph model").
 
 The model: the collector strip as its own mass on springs on the head (a strip suspension,
 as seed 001's flexible strip seen through its first mode). Coordinates z = (strip, head,
@@ -94,3 +94,26 @@ def test_a_case_without_a_model_dumps_as_before_and_bad_parameters_are_config_er
                                   300)
     with pytest.raises(workbench.ConfigError, match="not a registered pantograph model"):
         workbench.simulation_case("en50318-2002", {**PANTOGRAPH, "model": "no-such-model"}, 300)
+
+
+def test_a_study_varies_the_models_own_parameter(tmp_path):
+    """``pantograph.parameters.<name>`` is a study path like any other: an OAT of the strip's
+    suspension stiffness (+-10 %) runs its 3 runs, records the values in runs.parquet, and the
+    rerun takes them from the store; the strip moves the dynamics, not the balance, so every
+    variant's mean contact force stays in EN 50318:2002 Annex A's 110-120 N."""
+    import yaml
+
+    pan = tmp_path / "strip.yaml"
+    pan.write_text(yaml.safe_dump(PANTOGRAPH))
+    study = tmp_path / "strip_oat.yaml"
+    study.write_text(yaml.safe_dump({
+        "schema": 1, "kind": "oat", "speeds_kmh": [300], "model": {"catenary": "en50318-2002", "pantograph": str(pan)},
+        "solver": {"kind": "fe"}, "parameters": [{"path": "pantograph.parameters.strip_stiffness"}]}))
+    r = workbench.run_study(study, store=tmp_path / "store", results=tmp_path / "results")
+    runs = r.runs
+    assert sorted(runs["pantograph.parameters.strip_stiffness"].unique()) == pytest.approx([4.5e4, 5e4, 5.5e4])
+    assert runs["mean"].between(110.0, 120.0).all(), runs["mean"].tolist()
+    again = workbench.run_study(study, store=tmp_path / "store", results=tmp_path / "again")
+    assert again.summary["provenance"]["computed"] == 0
+    with pytest.raises(workbench.ConfigError, match="no registered pantograph model's parameter"):
+        workbench.config.check_path("pantograph.parameters.no_such_parameter")

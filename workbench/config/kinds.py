@@ -41,6 +41,8 @@ def data_kind(data: Any) -> str | None:
         return None
     if {"study", "provenance"} <= set(data):      # a results folder's summary.json
         return "results"
+    if "head" in data:     # a pantograph's own field; its model and parameters (a registered model) are a study's words too
+        return _component_kind(data)
     if "model" in data and (STUDY_KEYS & set(data)) - {"model", "kind"}:
         return "study"
     if "parameters" in data and "kind" in data:

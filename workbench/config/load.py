@@ -144,9 +144,25 @@ def _walk(path: str, root: type[BaseModel]):
         if part not in model.model_fields:
             return None, f"'{path}': unknown field '{part}'; allowed here: {', '.join(model.model_fields)}"
         info = model.model_fields[part]
+        if model is Pantograph and part == "parameters" and i + 1 < len(parts):
+            return _model_parameter(path, parts[i + 1:])
         index = _is_list(model, part)
         model = _field_model(model, part)
     return info, None
+
+
+def _model_parameter(path: str, rest: list[str]):
+    """A registered pantograph model's own parameter ('pantograph.parameters.strip_mass'): the
+    field of a registered model's parameter schema that has it (the case's validation then
+    checks it against the model the case names, ``Pantograph._model_parameters``)."""
+    from .schema import PANTOGRAPH_MODELS
+
+    for schema in PANTOGRAPH_MODELS.values():
+        if rest[0] in schema.model_fields:
+            return _walk(".".join(rest), schema)
+    known = sorted({f for s in PANTOGRAPH_MODELS.values() for f in s.model_fields})
+    return None, (f"'{path}': '{rest[0]}' is no registered pantograph model's parameter; "
+                  f"registered: {', '.join(known) or 'none (pantograph.model is the lumped chain)'}")
 
 
 def field_info(path: str, root: type[BaseModel] = Case):
