@@ -2,7 +2,7 @@
 
 The Python API (docs/API.md): one function per command (``simulate``, ``validate``, ``run_study``,
 ``report``, ``presets``, ``params``, ``store_info``, ``elasticity``, ``stitch_calibrate``),
-``load_preset``, ``load_results``, the result objects (``SimulationResult``, ``OATResult``, ...),
+``load_preset``, ``load_results``, ``register_pantograph_model``, the result objects (``SimulationResult``, ``OATResult``, ...),
 the schema classes ``Case``, ``Catenary``, ``Pantograph`` and the study schema ``Study``,
 ``Parameter``; names are loaded on first use, so ``python -m workbench`` starts without importing
 the solvers twice.  ``workbench.report`` is both the report package and the function: calling it
@@ -21,7 +21,7 @@ _API = {
     "simulate": "api", "run_study": "api", "load_preset": "api", "simulation_case": "api",
     "run_simulation": "api", "SimulationResult": "api", "StudyResult": "api", "elasticity": "api",
     "stitch_calibrate": "api", "validate": "api", "presets": "api", "params": "api", "store_info": "api",
-    "ValidationResult": "api", "load_results": "results",
+    "ValidationResult": "api", "load_results": "results", "register_pantograph_model": "api",
     "OATResult": "results", "LocalResult": "results", "MorrisResult": "results", "SobolResult": "results",
     "OptimiseResult": "results", "RecommendResult": "results", "ParetoResult": "results",
     "Case": "config.schema", "Catenary": "config.schema", "Pantograph": "config.schema",
