@@ -1,7 +1,8 @@
 """The first run on a machine, said before it happens.
 
 The solvers' hot loops are numba kernels compiled to machine code on first use and kept on
-disk (``cache=True``: ``solvers/__pycache__`` or ``$NUMBA_CACHE_DIR``), so only the first run on
+disk (``cache=True``: a folder of ``solvers/__pycache__/numba`` or ``$NUMBA_CACHE_DIR`` named by the
+digest of the solvers' source, solvers/__init__.py), so only the first run on
 a machine (or after the solvers changed) pays for the compilation, and a modal run computes
 its catenary's modes once and keeps them in the mode cache (``$WORKBENCH_MODE_CACHE``).
 Before either happens, one line on stderr says what is about to take a while and roughly how
