@@ -15,7 +15,7 @@ ROOT = Path(__file__).resolve().parents[1]
 # lowest first: a module may import from its own layer and the layers before it
 LAYERS = [
     ("solvers",),
-    ("workbench.solver_kinds", "workbench.study_kinds"),     # the registries: they import nothing of ours
+    ("workbench.plugins", "workbench.solver_kinds", "workbench.study_kinds"),   # the registries: nothing of ours
     ("workbench.validation", "workbench.standards", "workbench.progress", "workbench.realisations",
      "workbench.config"),
     ("workbench.catalogue", "workbench.outputs", "workbench.plausibility", "workbench.statics"),

@@ -143,8 +143,11 @@ def _load_entry_points() -> None:
     _entry_points_loaded = True
     from importlib.metadata import entry_points
 
+    from .plugins import load_env
+
     for ep in entry_points(group=ENTRY_POINTS):
         ep.load()   # the module calls register_kind on import
+    load_env()      # and the environment's plugins (WORKBENCH_PLUGINS)
 
 
 def names() -> tuple[str, ...]:

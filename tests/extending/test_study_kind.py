@@ -173,3 +173,26 @@ def test_unregistered_kind_is_refused(tmp_path):
     finally:
         register_kind("grid", module=sys.modules[__name__], title=KIND.title, nature=KIND.nature,
                       sections=KIND.sections, result=KIND.result, realisations_use=KIND.realisations_use)
+
+
+def test_a_fresh_process_knows_the_kind_from_workbench_plugins(tmp_path, study_file):
+    """Registration happens on import, so another process (``python -m workbench report`` of the
+    results folder, later) knows the kind only if it imports this file: ``WORKBENCH_PLUGINS``
+    naming it makes the registry import it when first read, and the report has the kind's section;
+    without it, the report says the kind is not registered (and still has the common sections)."""
+    import html
+    import os
+    import subprocess
+    from pathlib import Path
+
+    res = workbench.run_study(study_file, store=tmp_path / "store", results=tmp_path / "results")
+    pages = {}
+    for name, plugins in (("with", str(Path(__file__).resolve())), ("without", "")):
+        out = tmp_path / f"{name}.html"
+        env = {**os.environ, "WORKBENCH_PLUGINS": plugins}
+        done = subprocess.run([sys.executable, "-m", "workbench", "report", str(res.folder), "--out", str(out)],
+                              env=env, capture_output=True, text=True, timeout=300)
+        assert done.returncode == 0, done.stderr
+        pages[name] = out.read_text(encoding="utf-8")
+    assert "Best point: x1 = 0.25, x2 = 0.75" in pages["with"]
+    assert "Best point: x1" not in pages["without"] and html.escape("No report sections for study kind 'grid'") in pages["without"]

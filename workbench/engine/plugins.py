@@ -1,5 +1,5 @@
-"""Plugins: modules outside the package that register solvers (``workbench.engine.solvers``)
-or outputs (``workbench.outputs``).
+"""Plugins in the worker processes: the modules outside the package that registered solvers
+(``workbench.engine.solvers``), outputs (``workbench.outputs``) or pantograph models.
 
 A plugin is one module (or ``.py`` file) that registers at import. ``WORKBENCH_PLUGINS`` (module
 names or ``.py`` paths, separated by commas) names the plugins every process imports when it
@@ -11,35 +11,9 @@ there by ``ensure``), so ``--jobs`` > 1 and Dask workers that can import it see 
 from __future__ import annotations
 
 import importlib
-import importlib.util
-import os
 import sys
-from pathlib import Path
 
-ENV = "WORKBENCH_PLUGINS"
-_loaded: set[str] = set()
-
-
-def _import(name: str) -> None:
-    if name in _loaded or name in sys.modules:
-        return
-    _loaded.add(name)
-    if name.endswith(".py"):
-        path = Path(name)
-        spec = importlib.util.spec_from_file_location(f"workbench_plugin_{path.stem}", path)
-        if spec is None or spec.loader is None:
-            raise ImportError(f"{ENV}: cannot import '{name}'")
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[spec.name] = module
-        spec.loader.exec_module(module)
-    else:
-        importlib.import_module(name)
-
-
-def load_env() -> None:
-    """Import the plugins ``WORKBENCH_PLUGINS`` names (once per process)."""
-    for name in filter(None, (n.strip() for n in os.environ.get(ENV, "").split(","))):
-        _import(name)
+from ..plugins import ENV, load_env  # noqa: F401 (the environment's plugins: workbench/plugins.py)
 
 
 def registered_modules() -> tuple[str, ...]:

@@ -28,7 +28,8 @@ def kind_sections(res: Results, colours: SpeedColours | None = None) -> list[Sec
     if kind is None:
         s = Section("kind", f"{res.kind} results")
         s.add(Note(f"No report sections for study kind '{res.kind}' (registered: {', '.join(study_kinds.names())}; "
-                   "a kind from outside the package is registered by importing its module).", "warn"))
+                   "a kind from outside the package is registered by importing its module: "
+                   "WORKBENCH_PLUGINS=my_kind.py names it for every process).", "warn"))
         return [s]
     colours = colours if colours is not None else SpeedColours(res.speeds)
     return [fn(res, colours) for fn in kind.report_sections()]
