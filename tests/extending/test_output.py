@@ -1,5 +1,5 @@
-"""Worked example: a new output statistic, registered from this one file (docs:
-/work/notes/extending-output.md).
+"""Worked example: a new output statistic, registered from this one file (docs/EXTENDING.md,
+"An output statistic").
 
 ``force_q997`` is the 99.7 % quantile of the 0-20 Hz contact force over the analysis section:
 for a Gaussian force it is Fm + 2.75 σ, a distribution-free neighbour of EN 50367's statistical

@@ -1,4 +1,4 @@
-"""Worked example: a new solver, registered from this one file (docs: /work/notes/extending-solver.md).
+"""Worked example: a new solver, registered from this one file (docs/EXTENDING.md, "A solver").
 
 ``HalfStepFE`` is the FE solver with another time-step rule: every run is integrated at half the
 case's ``solver.time_step``. It subclasses ``workbench.engine.solvers.Solver`` (here through the
