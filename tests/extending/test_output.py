@@ -18,6 +18,7 @@ import pytest
 import workbench
 from workbench import outputs
 from workbench.engine.store import FileStore
+from cases import COARSE_STEPS, SMALL_LINE
 
 
 def force_q997(run: outputs.Run, i: int) -> float:
@@ -36,13 +37,8 @@ def q997():
     outputs.unregister("force_q997")
 
 
-LINE = {"name": "three-span", "spans": {"count": 3, "length": 30.0}, "encumbrance": 1.2,
-        "contact_wire": {"tension": 20000.0, "linear_mass": 1.35, "bending_stiffness": 195.0},
-        "messenger_wire": {"tension": 16000.0, "linear_mass": 1.07, "bending_stiffness": 131.7},
-        "droppers": {"positions": [3.0, 9.0, 15.0, 21.0, 27.0]}}
-COARSE = {"solver.time_step": 2e-3, "solver.element_length": 1.0}
 STUDY = {"schema": 1, "name": "q997", "kind": "oat", "speeds_kmh": [150],
-         "model": {"catenary": LINE, "pantograph": "en50318-2002", "overrides": COARSE},
+         "model": {"catenary": SMALL_LINE, "pantograph": "en50318-2002", "overrides": COARSE_STEPS},
          "solver": {"kind": "fe", "time_step": 2e-3, "element_length": 1.0},
          "parameters": [{"path": "pantograph.head.mass"}], "options": {"steps": [-0.1, 0.1]}}
 
@@ -53,7 +49,7 @@ def test_simulate_has_it_between_the_mean_and_the_maximum(q997):
     P(F - Fm >= l) <= s^2 / (s^2 + l^2), at most Fm + s sqrt(0.997 / 0.003) (s the samples'
     standard deviation); above Fm, the force being near Gaussian (EN 50367's Fm +- 3 sigma
     premise: ~Fm + 2.75 sigma). The catalogue gives its unit to --json's units map."""
-    r = workbench.simulate(LINE, "en50318-2002", 150.0, overrides=COARSE)
+    r = workbench.simulate(SMALL_LINE, "en50318-2002", 150.0, overrides=COARSE_STEPS)
     st = r.statistics.loc[0]
     h = r.history[r.history.pantograph == 0]
     inside = (h.x >= r.window_x[0]) & (h.x <= r.window_x[1])

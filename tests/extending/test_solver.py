@@ -18,6 +18,7 @@ from workbench import cli
 from workbench.config import ConfigError, build_case
 from workbench.engine import solvers
 from workbench.engine.solvers import FESolver, register, solver_inputs
+from cases import COARSE_STEPS, SMALL_LINE
 
 
 class HalfStepFE(FESolver):
@@ -43,20 +44,12 @@ def half_step():
     solvers.unregister("fe-half-step")
 
 
-# the three-span line of the numerics fingerprint (tests/workbench/test_real_lines.py), coarse
-LINE = {"name": "three-span", "spans": {"count": 3, "length": 30.0}, "encumbrance": 1.2,
-        "contact_wire": {"tension": 20000.0, "linear_mass": 1.35, "bending_stiffness": 195.0},
-        "messenger_wire": {"tension": 16000.0, "linear_mass": 1.07, "bending_stiffness": 131.7},
-        "droppers": {"positions": [3.0, 9.0, 15.0, 21.0, 27.0]}}
-COARSE = {"solver.time_step": 2e-3, "solver.element_length": 1.0}
-
-
 def test_the_registry_offers_it_everywhere(half_step, capsys):
     assert "fe-half-step" in solvers.kinds()
-    case = build_case(LINE, "en50318-2002", 150.0, overrides={**COARSE, "solver.kind": "fe-half-step"})
+    case = build_case(SMALL_LINE, "en50318-2002", 150.0, overrides={**COARSE_STEPS, "solver.kind": "fe-half-step"})
     assert solvers.for_case(case) is half_step
     with pytest.raises(ConfigError, match="not a registered solver; allowed: fe, modal, fe-half-step"):
-        build_case(LINE, "en50318-2002", 150.0, overrides={"solver.kind": "fe-quarter-step"})
+        build_case(SMALL_LINE, "en50318-2002", 150.0, overrides={"solver.kind": "fe-quarter-step"})
     # the command line's --solver choices come from the registry: a bad one is exit 2, naming them
     assert cli.main(["simulate", "--catenary", "en50318-2002", "--pantograph", "en50318-2002", "--speed", "250",
                      "--solver", "fe-quarter-step"]) == 2
@@ -68,11 +61,11 @@ def test_it_steps_twice_as_often_and_converges_to_the_fe_run(half_step):
     Element Method, 1987, §9.1): halving it from dt to dt/2 divides the time-discretisation error
     of a statistic by 4, so the half-step run is nearer the dt/4 run than the FE run at dt is, by
     a factor ~4 (asserted: at least 2, leaving room for the contact's non-smoothness)."""
-    fe_case = build_case(LINE, "en50318-2002", 150.0, overrides=COARSE)
-    half = workbench.simulate(LINE, "en50318-2002", 150.0, solver="fe-half-step", overrides=COARSE)
-    full = workbench.simulate(LINE, "en50318-2002", 150.0, solver="fe", overrides=COARSE)
-    fine = workbench.simulate(LINE, "en50318-2002", 150.0, solver="fe",
-                              overrides={**COARSE, "solver.time_step": 0.5e-3})
+    fe_case = build_case(SMALL_LINE, "en50318-2002", 150.0, overrides=COARSE_STEPS)
+    half = workbench.simulate(SMALL_LINE, "en50318-2002", 150.0, solver="fe-half-step", overrides=COARSE_STEPS)
+    full = workbench.simulate(SMALL_LINE, "en50318-2002", 150.0, solver="fe", overrides=COARSE_STEPS)
+    fine = workbench.simulate(SMALL_LINE, "en50318-2002", 150.0, solver="fe",
+                              overrides={**COARSE_STEPS, "solver.time_step": 0.5e-3})
     assert half.case.solver.time_step == fe_case.solver.time_step      # the case names its own step
     assert len(half.history) == 2 * len(full.history) - 1               # t = 0 .. end, twice the samples
     s_half, s_full, s_fine = (float(r.statistics.loc[0, "std"]) for r in (half, full, fine))
@@ -83,7 +76,7 @@ def test_a_study_names_it_in_yaml_and_the_store_keeps_its_runs(half_step, tmp_pa
     """Through a study file: the runs go through the executor and the store under the plugin's
     kind (the case's solver.kind is in the key), and a second run serves every one from the store."""
     study = {"schema": 1, "name": "half", "kind": "oat", "speeds_kmh": [150],
-             "model": {"catenary": LINE, "pantograph": "en50318-2002"},
+             "model": {"catenary": SMALL_LINE, "pantograph": "en50318-2002"},
              "solver": {"kind": "fe-half-step", "time_step": 2e-3, "element_length": 1.0},
              "parameters": [{"path": "pantograph.head.mass"}], "options": {"steps": [-0.1, 0.1]}}
     first = workbench.run_study(study, store=tmp_path / "store", results=tmp_path / "results")

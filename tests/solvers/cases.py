@@ -1,4 +1,5 @@
-"""Small models shared by the solver tests (plain dataclasses, no configuration files)."""
+"""Small models shared by the tests: plain dataclasses for the solver tests, and ``SMALL_LINE``, the
+same small line as a catenary mapping (as a YAML file holds it) for the workbench tests."""
 import dataclasses
 
 from solvers.params import CatenaryParams, PantographParams, StitchParams, WireParams
@@ -12,6 +13,14 @@ SMALL = CatenaryParams(
     n_spans=3, span_length=30.0, encumbrance=1.2,
     contact=WireParams(20000.0, 1.35, 195.0), messenger=WireParams(16000.0, 1.07, 131.7),
     dropper_positions=(3.0, 9.0, 15.0, 21.0, 27.0))
+
+# SMALL as the workbench reads a catenary (the numerics fingerprint's line), and the coarse steps
+# that keep a run of it well under a second
+SMALL_LINE = {"name": "three-span", "spans": {"count": 3, "length": 30.0}, "encumbrance": 1.2,
+              "contact_wire": {"tension": 20000.0, "linear_mass": 1.35, "bending_stiffness": 195.0},
+              "messenger_wire": {"tension": 16000.0, "linear_mass": 1.07, "bending_stiffness": 131.7},
+              "droppers": {"positions": [3.0, 9.0, 15.0, 21.0, 27.0]}}
+COARSE_STEPS = {"solver.time_step": 2e-3, "solver.element_length": 1.0}
 
 PANTO2 = PantographParams(masses=(7.2, 15.0), stiffness=(4200.0, 50.0), damping=(10.0, 90.0), lift_force=120.0)
 

@@ -13,12 +13,7 @@ from workbench.engine.execute import execute
 from workbench.engine.job import Job
 from workbench.engine.store import FileStore, RunStore
 from workbench.studies.model import SimulationRunner
-
-LINE = {"name": "three-span", "spans": {"count": 3, "length": 30.0}, "encumbrance": 1.2,
-        "contact_wire": {"tension": 20000.0, "linear_mass": 1.35, "bending_stiffness": 195.0},
-        "messenger_wire": {"tension": 16000.0, "linear_mass": 1.07, "bending_stiffness": 131.7},
-        "droppers": {"positions": [3.0, 9.0, 15.0, 21.0, 27.0]}}
-COARSE = {"solver.time_step": 2e-3, "solver.element_length": 1.0}
+from cases import COARSE_STEPS, SMALL_LINE
 
 
 def test_a_job_is_frozen_hashable_and_keyed_on_its_case():
@@ -28,7 +23,7 @@ def test_a_job_is_frozen_hashable_and_keyed_on_its_case():
     assert a != Job.of({"x": 1.0}, "v2")
     with pytest.raises(dataclasses.FrozenInstanceError):
         a.key = "other"
-    case = build_case(LINE, "en50318-2002", 150.0, overrides=COARSE)
+    case = build_case(SMALL_LINE, "en50318-2002", 150.0, overrides=COARSE_STEPS)
     job = Job.of(case, "simulate:v")
     assert job.case is case and job.solver == "fe" and job.data == case.model_dump(mode="json")
 
@@ -41,7 +36,7 @@ def test_the_case_a_study_built_is_the_one_the_solver_reads(tmp_path, monkeypatc
     from workbench.studies.spec import Study
 
     study = Study.model_validate({"schema": 1, "kind": "oat", "name": "trail", "speeds_kmh": [150],
-                                  "model": {"catenary": LINE, "pantograph": "en50318-2002", "overrides": COARSE},
+                                  "model": {"catenary": SMALL_LINE, "pantograph": "en50318-2002", "overrides": COARSE_STEPS},
                                   "solver": {"kind": "fe", "time_step": 2e-3, "element_length": 1.0},
                                   "parameters": [{"path": "pantograph.head.mass"}]})
     model = SimulationModel(study, "trail.yaml", tmp_path)

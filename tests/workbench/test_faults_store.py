@@ -27,6 +27,7 @@ from workbench.config import shared_inputs
 from workbench.config.schema import InputChanged, IrregularityComponent, read_columns
 from workbench.engine.execute import execute
 from workbench.engine.store import FileStore, run_key
+from cases import SMALL_LINE
 
 # 16 runs of a test function (microseconds each): the store, not the model, is under test
 MORRIS = {"kind": "morris", "model": {"function": "ishigami"},
@@ -527,13 +528,6 @@ def test_a_case_keeps_its_digest_and_a_stale_one_is_one_line_exit_2(tmp_path, ca
     assert rc == 2 and len(err.splitlines()) == 1 and err.startswith("error: ") and str(wire) in err, err
 
 
-# the cheap line of the numerics fingerprint (tests/workbench/test_real_lines.py), coarse steps
-LINE = {"name": "three-span", "spans": {"count": 3, "length": 30.0}, "encumbrance": 1.2,
-        "contact_wire": {"tension": 20000.0, "linear_mass": 1.35, "bending_stiffness": 195.0},
-        "messenger_wire": {"tension": 16000.0, "linear_mass": 1.07, "bending_stiffness": 131.7},
-        "droppers": {"positions": [3.0, 9.0, 15.0, 21.0, 27.0]}}
-
-
 @pytest.mark.slow
 def test_a_profile_swapped_mid_simulation_study_and_restored_reruns_to_a_clean_run(tmp_path, monkeypatch, capsys):
     """The issue's must-show with the simulator: an OAT study on a profile (3 runs, one catenary
@@ -547,7 +541,7 @@ def test_a_profile_swapped_mid_simulation_study_and_restored_reruns_to_a_clean_r
     _profile(other, 0.010)
     original = wire.read_bytes()
     study = {"kind": "oat", "speeds_kmh": [250],
-             "model": {"catenary": LINE, "pantograph": "en50318-2002", "overrides": {
+             "model": {"catenary": SMALL_LINE, "pantograph": "en50318-2002", "overrides": {
                  "solver.time_step": 2e-3, "solver.element_length": 1.0,
                  "catenary.irregularity": [{"kind": "profile", "file": str(wire)}]}},
              "parameters": [{"path": "catenary.contact_wire.tension"}]}
@@ -652,7 +646,7 @@ def test_a_study_keys_every_design_point_on_the_content_it_read_first(tmp_path):
     _profile(wire, 0.003)
     study = Study.model_validate({
         "schema": 1, "kind": "oat", "name": "pin", "speeds_kmh": [250],
-        "model": {"catenary": LINE, "pantograph": "en50318-2002",
+        "model": {"catenary": SMALL_LINE, "pantograph": "en50318-2002",
                   "overrides": {"catenary.irregularity": [{"kind": "profile", "file": str(wire)}]}},
         "parameters": [{"path": "catenary.contact_wire.tension"}]})
     m = SimulationModel(study, "study.yaml", tmp_path)

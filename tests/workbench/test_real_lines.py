@@ -13,15 +13,10 @@ from workbench import cli
 from workbench.engine import solvers
 from workbench.config import ConfigError, build_case, check_path, get_path
 from workbench.config.load import field_info, set_path, value_kind
+from cases import COARSE_STEPS, SMALL_LINE
 
 SIM250 = ["simulate", "--catenary", "en50318-2002", "--pantograph", "en50318-2002", "--speed", "250", "--json"]
 HARMONIC = "catenary.irregularity=[{kind: harmonic, amplitude: 0.003, wavelength: 12.0}]"
-# a cheap line (the numerics fingerprint's) for the checks that need several runs
-LINE = {"name": "three-span", "spans": {"count": 3, "length": 30.0}, "encumbrance": 1.2,
-        "contact_wire": {"tension": 20000.0, "linear_mass": 1.35, "bending_stiffness": 195.0},
-        "messenger_wire": {"tension": 16000.0, "linear_mass": 1.07, "bending_stiffness": 131.7},
-        "droppers": {"positions": [3.0, 9.0, 15.0, 21.0, 27.0]}}
-COARSE = {"solver.time_step": 2e-3, "solver.element_length": 1.0}
 
 
 def _std(capsys, argv) -> float:
@@ -69,13 +64,13 @@ def test_harmonic_equals_the_same_sinusoid_as_a_profile_csv(tmp_path):
     x = np.arange(0.0, 90.0 + 1e-9, 0.02)
     np.savetxt(tmp_path / "wire.csv", np.column_stack([x, 0.003 * np.cos(2 * np.pi * x / 12.0 + 0.4)]),
                delimiter=",", header="x,dz", comments="")
-    cat = dict(LINE, irregularity=[{"kind": "profile", "file": "wire.csv"}])
+    cat = dict(SMALL_LINE, irregularity=[{"kind": "profile", "file": "wire.csv"}])
     (tmp_path / "line.yaml").write_text(json.dumps(cat))
-    harmonic = build_case(LINE, "en50318-2002", 250.0, overrides={**COARSE, "catenary.irregularity": [
+    harmonic = build_case(SMALL_LINE, "en50318-2002", 250.0, overrides={**COARSE_STEPS, "catenary.irregularity": [
         {"kind": "harmonic", "amplitude": 0.003, "wavelength": 12.0, "phase": 0.4}]})
-    profile = build_case(str(tmp_path / "line.yaml"), "en50318-2002", 250.0, overrides=COARSE)
+    profile = build_case(str(tmp_path / "line.yaml"), "en50318-2002", 250.0, overrides=COARSE_STEPS)
     assert profile.catenary.irregularity[0].file == str(tmp_path / "wire.csv")
-    nominal = solvers.solve(build_case(LINE, "en50318-2002", 250.0, overrides=COARSE))
+    nominal = solvers.solve(build_case(SMALL_LINE, "en50318-2002", 250.0, overrides=COARSE_STEPS))
     rh, rp = solvers.solve(harmonic), solvers.solve(profile)
     effect = np.max(np.abs(rh.force - nominal.force))
     assert effect > 10.0                          # the comparison is not between two nominal runs
@@ -84,9 +79,9 @@ def test_harmonic_equals_the_same_sinusoid_as_a_profile_csv(tmp_path):
 
 
 def test_zero_amplitudes_are_the_nominal_run_bit_for_bit():
-    base = build_case(LINE, "en50318-2002", 250.0, overrides=COARSE)
-    zero = build_case(LINE, "en50318-2002", 250.0, overrides={
-        **COARSE, "catenary.irregularity": [{"kind": "harmonic", "amplitude": 0.0, "wavelength": 12.0},
+    base = build_case(SMALL_LINE, "en50318-2002", 250.0, overrides=COARSE_STEPS)
+    zero = build_case(SMALL_LINE, "en50318-2002", 250.0, overrides={
+        **COARSE_STEPS, "catenary.irregularity": [{"kind": "harmonic", "amplitude": 0.0, "wavelength": 12.0},
                                             {"kind": "random", "rms": 0.0, "wavelength_min": 2.0,
                                              "wavelength_max": 50.0}],
         "pantograph.base_motion": [{"kind": "harmonic", "amplitude": 0.0, "frequency": 1.5}]})
@@ -102,9 +97,9 @@ def test_rvpcp_counts_the_irregularity_in_the_fe_and_modal_paths():
     a, wavelength = 0.003, 12.0
     harmonic = {"catenary.irregularity": [{"kind": "harmonic", "amplitude": a, "wavelength": wavelength}]}
     for solver in ("fe", "modal"):
-        over = {**COARSE, "solver.kind": solver}
-        nominal = build_case(LINE, "en50318-2002", 250.0, overrides=over)
-        irregular = build_case(LINE, "en50318-2002", 250.0, overrides={**over, **harmonic})
+        over = {**COARSE_STEPS, "solver.kind": solver}
+        nominal = build_case(SMALL_LINE, "en50318-2002", 250.0, overrides=over)
+        irregular = build_case(SMALL_LINE, "en50318-2002", 250.0, overrides={**over, **harmonic})
         ranges = []
         for case in (nominal, irregular):
             res = solvers.solve(case)
@@ -145,12 +140,12 @@ def test_head_mode_participation_enters_the_case_only_when_set():
 
 
 def test_base_motion_and_head_modes_change_the_run():
-    base = solvers.run_case(build_case(LINE, "en50318-2002", 250.0, overrides=COARSE))["pantographs"][0]["std"]
-    moved = solvers.run_case(build_case(LINE, "en50318-2002", 250.0, overrides={
-        **COARSE, "pantograph.base_motion": [{"kind": "random", "rms": 0.005, "frequency_min": 0.5,
+    base = solvers.run_case(build_case(SMALL_LINE, "en50318-2002", 250.0, overrides=COARSE_STEPS))["pantographs"][0]["std"]
+    moved = solvers.run_case(build_case(SMALL_LINE, "en50318-2002", 250.0, overrides={
+        **COARSE_STEPS, "pantograph.base_motion": [{"kind": "random", "rms": 0.005, "frequency_min": 0.5,
                                               "frequency_max": 5.0, "seed": 3}]}))["pantographs"][0]["std"]
-    modes = solvers.run_case(build_case(LINE, "en50318-2002", 250.0, overrides={
-        **COARSE, "pantograph.head.modes": [{"frequency": 40.0, "modal_mass": 3.0, "damping_ratio": 0.02}]}))
+    modes = solvers.run_case(build_case(SMALL_LINE, "en50318-2002", 250.0, overrides={
+        **COARSE_STEPS, "pantograph.head.modes": [{"frequency": 40.0, "modal_mass": 3.0, "damping_ratio": 0.02}]}))
     assert moved != base and modes["pantographs"][0]["std"] != base
 
 
