@@ -24,7 +24,7 @@ from __future__ import annotations
 from typing import Literal, Optional
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import ConfigDict, Field
 
 from ..config import ConfigError
 from . import surrogate as sg
@@ -32,7 +32,7 @@ from . import surrogate as sg
 REFIT_GROWTH = 1.2   # refit the GP hyperparameters when the data grew by this factor
 
 
-class SurrogateSearch(BaseModel):
+class SurrogateSearch(sg.Budget):
     model_config = ConfigDict(extra="forbid")
     runs: int = Field(description="designs simulated by the initial design and the infill, at least 2 (k + 1)")
     method: Literal["gp"] = Field("gp", description="gp: Gaussian process, constrained expected improvement")
@@ -42,12 +42,6 @@ class SurrogateSearch(BaseModel):
     candidates: int = Field(4000, ge=10, le=1000000, description="random grid points scored per infill pick")
     seed: int = Field(1, ge=0, description="seed of the design and the candidates")
     q2_min: float = Field(sg.Q2_MIN, gt=0, lt=1, description="below it the headline says the GP is inaccurate")
-
-    @model_validator(mode="after")
-    def _initial(self):
-        if self.initial is not None and self.initial > self.runs:
-            raise ValueError(f"initial: {self.initial} exceeds runs = {self.runs}")
-        return self
 
     def first(self, k: int) -> int:
         return self.initial or max(k + 1, min(10 * k, self.runs // 2))

@@ -26,7 +26,7 @@ from __future__ import annotations
 from typing import Literal, Optional
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import ConfigDict, Field
 from scipy.stats import norm
 
 from .. import outputs
@@ -38,7 +38,7 @@ from .sampling import listify
 from .steps import speed_label
 
 
-class SurrogateOptions(BaseModel):
+class SurrogateOptions(sg.Budget):
     model_config = ConfigDict(extra="forbid")
     runs: int = Field(description="design points per speed (the budget), at least (k + 1)(k + 2) for k parameters")
     method: Literal["pce"] = Field("pce", description="pce: least-squares polynomial chaos (Legendre)")
@@ -46,12 +46,6 @@ class SurrogateOptions(BaseModel):
     target_q2: float = Field(0.99, gt=0, lt=1, description="adaptive: stop once every output's LOO Q2 reaches it")
     tolerance: float = Field(0.01, gt=0, le=1, description="adaptive: ... and no ST moved more than this [-]")
     q2_min: float = Field(sg.Q2_MIN, gt=0, lt=1, description="below it the headline says the surrogate is inaccurate")
-
-    @model_validator(mode="after")
-    def _initial(self):
-        if self.initial is not None and self.initial > self.runs:
-            raise ValueError(f"initial: {self.initial} exceeds runs = {self.runs}")
-        return self
 
 
 def check(ctx: Context) -> None:

@@ -1,6 +1,7 @@
 """Surrogates of a study's outputs: space-filling designs, a least-squares polynomial chaos
 (Legendre, uniform inputs) with analytic Sobol' indices, and a Gaussian process
-(scikit-learn) for expected-improvement infill.  Pure numerics: no study, no I/O.
+(scikit-learn) for expected-improvement infill.  Pure numerics: no study, no I/O (``Budget``,
+the check both kinds' surrogate options share, is the one schema piece).
 
 Inputs are scaled to u in [-1, 1]^k (a parameter uniform on its bounds, as SALib's Sobol'
 sampling assumes).  The chaos is y(u) = sum_a c_a psi_a(u), psi_a = prod_i sqrt(2 a_i + 1)
@@ -21,10 +22,25 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.polynomial import legendre
+from pydantic import BaseModel, model_validator
 
 # 1 - Q2 is the share of an output's variance the surrogate misses on points it was not fitted
 # to; below 0.95 that share exceeds 0.05, an index of that size is not resolved, and a study says so
 Q2_MIN = 0.95
+
+
+class Budget(BaseModel):
+    """The base of a surrogate's options (sobol's and the design kinds'): each declares ``runs``
+    (the budget) and ``initial`` (the first design's runs, None: its default); ``initial``
+    may not exceed ``runs``."""
+
+    @model_validator(mode="after")
+    def _initial(self):
+        if self.initial is not None and self.initial > self.runs:
+            raise ValueError(f"initial: {self.initial} exceeds runs = {self.runs}")
+        return self
+
+
 NORMS = (1.0, 0.75, 0.5)   # q-norms tried (hyperbolic truncation, Blatman & Sudret 2010)
 MAX_DEGREE = 20
 
