@@ -163,7 +163,7 @@ def compile_kernels(roots, warm, stream=None, load: bool = True) -> float:
     return took
 
 
-def _load_kernels(roots) -> None:
+def load_kernels(roots) -> None:
     """In a worker process: load the kernels from the disk cache (compiled by the parent)."""
     for f in roots:
         f()

@@ -11,6 +11,7 @@ from pydantic import BaseModel, ValidationError
 
 from .errors import (ConfigError, _field_model, format_validation_error, limits, range_text,  # noqa: F401
                      value_kind)
+from .renames import RENAMED
 from .schema import Case, Catenary, Pantograph
 
 
@@ -111,8 +112,9 @@ def _is_list(model: type[BaseModel], name: str) -> bool:
     return typing.get_origin(ann) is list and _field_model(model, name) is not None
 
 
-# dotted paths renamed, old -> new: a study or ``--set`` written with the old name still reads
-RENAMED_PATHS = {"pantograph.uplift": "pantograph.lift_force"}     # 2026-12-21
+# dotted paths renamed, old -> new (renames.py): a study or ``--set`` written with the old name still reads
+RENAMED_PATHS = {f"{section}.{old}": f"{section}.{new}" for section, names in RENAMED.items()
+                 for old, new in names.items()}
 
 
 def current_path(path: str) -> str:

@@ -18,6 +18,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from ..solver_kinds import kinds as solver_kinds   # the solver registry (workbench/solver_kinds.py)
 from .errors import ConfigError, format_validation_error, range_text
+from .renames import read_old_names
 from .shared_inputs import InputChanged, read_columns  # noqa: F401 (file inputs pinned by content)
 from .shared_inputs import columns as shared_columns   # read_columns, a large file parsed once
 
@@ -493,12 +494,8 @@ class Pantograph(_OmitEmpty):
     @model_validator(mode="before")
     @classmethod
     def _old_names(cls, data):
-        """``uplift``, the lift force's name before 2026-12-21, read as ``lift_force``."""
-        if isinstance(data, dict) and "uplift" in data:
-            if "lift_force" in data:
-                raise ValueError("uplift: the old name of lift_force; give lift_force only")
-            data = {("lift_force" if k == "uplift" else k): v for k, v in data.items()}
-        return data
+        """``uplift``, the lift force's name before 2026-12-21, read as ``lift_force`` (renames.py)."""
+        return read_old_names("pantograph", data)
 
     @model_validator(mode="after")
     def _model_parameters(self):

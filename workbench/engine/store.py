@@ -67,6 +67,8 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from ..config.renames import RENAMED
+
 DEFAULT_ROOT = "results/store"
 HOST = socket.gethostname()
 _TOKEN = uuid.uuid4().hex          # this process's claims (a forked child has another pid)
@@ -80,9 +82,9 @@ def canonical_json(obj: Any) -> str:
     return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=True)
 
 
-# Fields renamed after run keys were first computed, by section: the key hashes a case under the
-# fields' first names, so a rename moves no stored run's key (docs/STUDIES.md, "Store and execution").
-KEY_NAMES = {"pantograph": {"lift_force": "uplift"}}    # pantograph.uplift became lift_force, 2026-12-21
+# Fields renamed after run keys were first computed (config/renames.py), by section, today's name ->
+# the first: the key hashes a case under the first names, so a rename moves no stored run's key.
+KEY_NAMES = {section: {new: old for old, new in names.items()} for section, names in RENAMED.items()}
 
 
 def key_form(case: dict) -> dict:

@@ -7,7 +7,7 @@ import time
 
 from ..config import ConfigError
 from ..engine import mode_cache, solvers
-from ..firstrun import _load_kernels, compile_kernels, say
+from ..firstrun import compile_kernels, load_kernels, say
 
 STARTUP_SAID_S = 5.0   # a worker pool's start is said when it took this long (or followed a compile)
 
@@ -37,12 +37,12 @@ def warm_up_study(ctx) -> float:
         if s.batch_key(case) is not None and mode_cache.mode_cache_dir():
             modal_cases.append((s, case))
     roots = list(roots.values())
-    took = compile_kernels(roots, lambda: _load_kernels(roots), load=False) if roots else 0.0
+    took = compile_kernels(roots, lambda: load_kernels(roots), load=False) if roots else 0.0
     if roots and ctx.jobs > 1:     # joblib reuses this pool for the study's runs
         from joblib import Parallel, delayed
 
         t0 = time.perf_counter()
-        Parallel(n_jobs=ctx.jobs)(delayed(_load_kernels)(roots) for _ in range(ctx.jobs))
+        Parallel(n_jobs=ctx.jobs)(delayed(load_kernels)(roots) for _ in range(ctx.jobs))
         if took or time.perf_counter() - t0 >= STARTUP_SAID_S:
             say(f"started {ctx.jobs} worker processes (kernels loaded) in {time.perf_counter() - t0:.0f} s")
     for s, case in modal_cases:
