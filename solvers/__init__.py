@@ -16,15 +16,25 @@ from pathlib import Path
 import numba
 
 
-def _kernel_cache_dir(root: Path | None = None) -> str:
-    """numba's cache folder for the package's sources under ``root`` (this package's folder)."""
+def source_digest(root: Path | None = None) -> str:
+    """sha256 of every source file of the package under ``root`` (this package's folder), names
+    and bytes: what a compiled kernel or a kept prepared run (``modal/cache.py``) was made by."""
     root = root or Path(__file__).resolve().parent
     h = hashlib.sha256()
     for f in sorted(root.rglob("*.py")):
         h.update(f.relative_to(root).as_posix().encode())
         h.update(f.read_bytes())
-    base = os.environ.get("NUMBA_CACHE_DIR") or str(root / "__pycache__" / "numba")
-    return os.path.join(base, "solvers-" + h.hexdigest()[:16])
+    return h.hexdigest()
+
+
+SOURCE_DIGEST = source_digest()
+
+
+def _kernel_cache_dir(root: Path | None = None) -> str:
+    """numba's cache folder for the package's sources under ``root`` (this package's folder)."""
+    digest = SOURCE_DIGEST if root is None else source_digest(root)
+    base = os.environ.get("NUMBA_CACHE_DIR") or str(Path(__file__).resolve().parent / "__pycache__" / "numba")
+    return os.path.join(base, "solvers-" + digest[:16])
 
 
 # read when each @njit(cache=True) kernel is defined (numba falls back to its own locations where

@@ -21,31 +21,20 @@ import json
 import os
 import shutil
 import tempfile
-from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
+from .. import SOURCE_DIGEST
 from ..version import NUMERICS_VERSION
 
 FORMAT = 1   # bump when the content of an entry changes
 
 
-@lru_cache(maxsize=1)
-def _sources() -> str:
-    """Digest of the solvers' source: an entry is only reused by the code that wrote it."""
-    h = hashlib.sha256()
-    root = Path(__file__).parents[1]
-    for f in sorted(root.rglob("*.py")):
-        h.update(str(f.relative_to(root)).encode())
-        h.update(f.read_bytes())
-    return h.hexdigest()
-
-
 def key(*params) -> str:
     """Key of the entry for ``params`` (frozen parameter dataclasses and numbers: their repr
     is exact)."""
-    text = f"modal-prepared-{FORMAT}|{NUMERICS_VERSION}|{_sources()}|{params!r}"
+    text = f"modal-prepared-{FORMAT}|{NUMERICS_VERSION}|{SOURCE_DIGEST}|{params!r}"
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 
 
