@@ -68,7 +68,7 @@ def _supports_loop(n, phi_s, q, out):
 def _update_loop(n, q, qd, qdd, pr, hv, gv, gv32, fv, ik, c):
     for _ in range(n):
         modal_kernel._advance(q, qd, qdd, pr, hv, gv, gv32, fv, ik, (c, c, c), (1.0, 1.0, 1.0, 1.0, 1.0, 1.0),
-                              1e-3, 0.5, 1.0, 1e-4)
+                              1e-3, 0.5, 1.0, 1e-4, True)
 
 
 @nb.njit(cache=True)
