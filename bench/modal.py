@@ -53,9 +53,9 @@ def variants(n=64, seed=0):
 
 
 @nb.njit(cache=True)
-def _screen_loop(n, U32, g32, out):
+def _screen_loop(n, Ulo, Uhi, g32, out):
     for _ in range(n):
-        modal_kernel._screen(U32, g32, out)
+        modal_kernel._screen(Ulo, Uhi, g32, out)
 
 
 @nb.njit(cache=True)
@@ -65,10 +65,10 @@ def _supports_loop(n, phi_s, q, out):
 
 
 @nb.njit(cache=True)
-def _update_loop(n, q, qd, qdd, pr, hv, gv, gv32, fv, ik, c):
+def _update_loop(n, q, qd, qdd, pr, hv, gv, gv32, fv, ik, c, gn):
     for _ in range(n):
         modal_kernel._advance(q, qd, qdd, pr, hv, gv, gv32, fv, ik, (c, c, c), (1.0, 1.0, 1.0, 1.0, 1.0, 1.0),
-                              1e-3, 0.5, 1.0, 1e-4, True)
+                              1e-3, 0.5, 1.0, 1e-4, True, 64, gn)
 
 
 @nb.njit(cache=True)
@@ -113,11 +113,11 @@ def split_rows(prep: modal.Prepared) -> list[dict]:
                      "droppers": nd, "supports": ns})
     g = np.random.default_rng(0).normal(size=m)
     z = [np.zeros(m) for _ in range(7)]      # a state at rest stays at rest: no overflow, no subnormals
-    parts = {"dropper screen (float32, nd x m)":
-             _cpu_per_call(_screen_loop, prep.Ud32, g[None, :].astype(np.float32), np.zeros((1, nd))),
+    parts = {"dropper screen (float32 + 16-bit rows, float32 sums, nd x m)":
+             _cpu_per_call(_screen_loop, prep.Ulo, prep.Uhi, g[None, :].astype(np.float32), np.zeros((1, nd))),
              "support uplift (ns x m)": _cpu_per_call(_supports_loop, np.ascontiguousarray(b.phi_s), g, np.zeros(ns)),
              "mode update (Newmark pass over m)":
-             _cpu_per_call(_update_loop, *z[:6], np.zeros(m, np.float32), z[6], 1.0 / (b.omega2 + 4e6), g),
+             _cpu_per_call(_update_loop, *z[:6], np.zeros(m, np.float32), z[6], 1.0 / (b.omega2 + 4e6), g, np.zeros(2)),
              "contact shape (4 rows of phi_cw)":
              _cpu_per_call(_shape_loop, b.phi_cw, np.array([10, 11, 12, 13]), np.full(4, 0.25), g, np.zeros(m))}
     parts["rest (active set, exact dropper forces, pantographs, bookkeeping)"] = per_step[1] - sum(parts.values())

@@ -57,8 +57,11 @@ class Prepared:
     HUc: np.ndarray      # (r, ncw) Uc Dh^-1 Phi_cw^T
     WHUc: np.ndarray     # (r, ncw) Wd HUc
     HUd: np.ndarray      # (r, nd) Uc Dh^-1 Ud^T
-    Ud32: np.ndarray     # (nd, m) float32 copy of Ud for the slack screen ((0, m): no screen)
-    ud_norm: np.ndarray  # (nd,) |Ud_j| for its rounding bound
+    Ulo: np.ndarray      # (nd, L) float32 copy of Ud's first L modes for the slack screen, ...
+    Uhi: np.ndarray      # (nd, m - L) ... and the rest in int16 ((0, .) both: no screen)
+    ud_scale: np.ndarray  # (nd,) a power of two: Ud_j = ud_scale[j] (Ulo[j], Uhi[j]) + a remainder
+    ud_norm: np.ndarray  # (nd,) |ud_scale_j (Ulo_j, Uhi_j)|, for the screen's rounding bound
+    ud_err: np.ndarray   # (nd, 2) the remainder's norms over the first L modes and the rest (rounded up)
     G_cd: np.ndarray     # contact-wire DOFs x droppers: modal Newmark + residual compliance
     Gf_cd: np.ndarray    # the same in a dropper's force equation (residual part k / keff)
     Gf_dd: np.ndarray    # droppers x droppers, force equation
@@ -90,12 +93,39 @@ def prepare_structure(s: Structure, basis: ModalBasis, dt: float, beta: float, g
     Gm_dc = (Ud * ik) @ basis.phi_cw.T - HUd.T @ WHUc
     Gm_dd = (Ud * ik) @ Ud.T - HUd.T @ Wd @ HUd
     C = np.ascontiguousarray
-    return Prepared(RunStructure.of(s), basis, C(Wd), C(Hc), C(HUc), C(WHUc), C(HUd),
-                    C(Ud.astype(np.float32)) if screen else np.zeros((0, Ud.shape[1]), np.float32),
-                    np.linalg.norm(Ud, axis=1),
+    parts = screen_rows(Ud) if screen else (np.zeros((0, 0), np.float32), np.zeros((0, Ud.shape[1]), np.int16),
+                                            np.zeros(Ud.shape[0]), np.zeros(Ud.shape[0]), np.zeros((Ud.shape[0], 2)))
+    return Prepared(RunStructure.of(s), basis, C(Wd), C(Hc), C(HUc), C(WHUc), C(HUd), *parts,
                     C((Gm_dc + c * basis.R_dc).T), C((Gm_dc + c * rho * basis.R_dc).T),
                     C(Gm_dd + c * rho * basis.R_dd),
                     c * basis.R_e, c * basis.R_sc, c * basis.R_sd, time.perf_counter() - t0)
+
+
+# modes of the dropper rows the screen keeps in float32: g's energy sits in the lowest modes
+# (EN 50318:2002 at 300 km/h: 99.2 % in the first 50 of 1549), where a 16-bit row's remainder
+# would weigh most; past them the remainder's bound |remainder| |g past L| is small
+SCREEN_FLOAT_MODES = 64
+
+
+def screen_rows(Ud: np.ndarray, n_float: int = SCREEN_FLOAT_MODES):
+    """The dropper rows for the slack screen, each divided by a power of two ``scale`` (exact):
+    the first ``n_float`` modes in float32 ``Ulo``, the others rounded to 16-bit integers
+    ``Uhi``, so that Ud_j ~ scale_j (Ulo_j, Uhi_j). Returns (Ulo, Uhi, scale, the norms of
+    scale (Ulo, Uhi), and the remainders' norms (over the first modes, over the others)),
+    norms rounded up (their own round-off, a relative 1e-12 on a sum of m squares). The
+    screen's bound then holds whatever the rows, subnormal float32 entries included."""
+    L = min(n_float, Ud.shape[1])
+    lo, hi = Ud[:, :L], Ud[:, L:]
+    amax = np.abs(hi).max(axis=1) if hi.size else np.zeros(Ud.shape[0])
+    e = np.ceil(np.log2(np.where(amax > 0, amax, 1.0) / 32767.0))
+    scale = np.ldexp(1.0, e.astype(int))
+    Uhi = np.rint(hi / scale[:, None]).astype(np.int16)
+    Ulo = (lo / scale[:, None]).astype(np.float32)
+    a_lo, a_hi = scale[:, None] * Ulo.astype(float), scale[:, None] * Uhi
+    up = 1.0 + 1e-12
+    norm = np.sqrt(np.sum(a_lo ** 2, axis=1) + np.sum(a_hi ** 2, axis=1)) * up
+    err = np.stack([np.linalg.norm(lo - a_lo, axis=1), np.linalg.norm(hi - a_hi, axis=1)], axis=1) * up
+    return np.ascontiguousarray(Ulo), np.ascontiguousarray(Uhi), scale, norm, err
 
 
 _SCALARS = ("beta", "length", "span_length")
@@ -189,8 +219,8 @@ def run_variants(prep: Prepared, variants: list[list[PantographParams]], contact
     irr = excitation.contact_irregularity(run.irregularity, x_start, run.speed, dt, nsteps)
     force, height, stages, sup, slack_steps, iters, unconverged, n_exact = modal_kernel.integrate(
         modal_kernel.Modes(b.omega2, b.damping, b.Uc, b.damp_s, prep.Wd, prep.Hc, prep.HUc, prep.WHUc, prep.HUd),
-        modal_kernel.DropperModes(b.Ud, prep.Ud32, prep.ud_norm, s.dropper_T0, s.dropper_k, s.dropper_ratio,
-                                  float(s.beta)),
+        modal_kernel.DropperModes(b.Ud, prep.Ulo, prep.Uhi, prep.ud_scale, prep.ud_norm, prep.ud_err, s.dropper_T0,
+                                  s.dropper_k, s.dropper_ratio, float(s.beta)),
         modal_kernel.WireModes(b.phi_cw, s.cw_x, b.cw_rows, s.cw_w0, s.cw_t0, prep.R_e, prep.G_cd, prep.Gf_cd,
                                prep.Gf_dd),
         modal_kernel.SupportModes(b.phi_s, prep.R_sc, prep.R_sd), pa, Line(x_start, run.speed, s.length, irr),

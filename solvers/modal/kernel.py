@@ -70,13 +70,20 @@ class Modes(NamedTuple):
 
 
 class DropperModes(NamedTuple):
-    """The droppers in modal coordinates: extension rows ``Ud`` (nd, m) and their float32 copy
-    ``Ud32`` with row norms ``ud_norm`` (the screen; (0, m): none), static forces ``T0``,
-    stiffnesses ``k``, compression/tension stiffness ``ratio`` and the Rayleigh ``beta``."""
+    """The droppers in modal coordinates: extension rows ``Ud`` (nd, m) and, for the screen,
+    their copy divided by ``ud_scale`` in two parts (none: (0, .)): the first ``Ulo.shape[1]``
+    modes in float32 ``Ulo``, the others in 16-bit integers ``Uhi``, with the norms
+    ``ud_norm`` of the copy (times the scale) and of the remainders ``ud_err`` (nd, 2), over
+    the first modes and over the others; static
+    forces ``T0``, stiffnesses ``k``, compression/tension stiffness ``ratio`` and the Rayleigh
+    ``beta``."""
 
     Ud: np.ndarray
-    Ud32: np.ndarray
+    Ulo: np.ndarray
+    Uhi: np.ndarray
+    ud_scale: np.ndarray
     ud_norm: np.ndarray
+    ud_err: np.ndarray
     T0: np.ndarray
     k: np.ndarray
     ratio: np.ndarray
@@ -130,7 +137,8 @@ class Geometry(NamedTuple):
 
 class Variants(NamedTuple):
     """The state of the B variants: modal q, q', q'', predictor ``pr``, history ``hv``, dropper
-    vector ``gv`` (and float32 ``gv32``, norm ``gnorm``), predicted dropper forces ``fstar``
+    vector ``gv`` (and float32 ``gv32``, norms ``gnorm``: of gv, and of its part past the
+    screen's float32 modes), predicted dropper forces ``fstar``
     (exact where ``fex``) and their lower bound ``flow``; per contact the static penetration
     ``delta0``, ``delta_prev``, ``v_imp``, ``closed``, ``dlin``, ``gap``, ``gstar``, ``ystar``;
     ``slack`` droppers; counters ``n_exact``, ``slack_steps``, ``max_iter``, ``unconverged``."""
@@ -161,9 +169,10 @@ class Variants(NamedTuple):
     unconverged: np.ndarray
 
 
-# rigorous bound of the single-precision product: inputs rounded (2u), products (u), any
-# summation order of m terms (gamma_{m-1}); with |sum a_k x_k| <= |a| |x| and a factor 2 of
-# margin for the double-precision arithmetic around it
+# rigorous bound of the single-precision product of the 16-bit rows (exact in float32) with
+# the float32 vector: the vector rounded (u), products (u), any summation order of m terms
+# (gamma_{m-1}); with |sum a_k x_k| <= |a| |x| and a factor 2 of margin for the
+# double-precision arithmetic around it. The rows' own remainder (``ud_err``) is added apart.
 U32 = 2.0 ** -24
 
 
@@ -195,95 +204,140 @@ def _cw_combine(A, nrow_i, nw_i, out):
 
 
 @nb.njit(cache=True, fastmath=FAST)
-def _screen(U, G, F):
-    """F[b, j] = G[b] . U[j] in single precision for every variant b and dropper j.
+def _screen(Ulo, Uhi, G, F):
+    """F[b, j] = G[b] . U[j] in single precision for every variant b and dropper j, U the rows
+    in two parts: the first modes ``Ulo`` in float32, the rest ``Uhi`` in 16-bit integers
+    (converted to float32 in registers: half the bytes, so the product streams fewer from
+    the cache each step), summed into the same sums.
 
     Blocks of 4 variants x 4 droppers keep 16 sums in registers, so each row loaded from
     memory feeds four products (the product is then compute-bound, not bandwidth-bound);
-    left-over variants go one at a time through ``matvec4`` in single precision."""
-    nd, m = U.shape
+    left-over variants go one at a time through ``_screen_one``."""
+    nd, L = Ulo.shape
     B = G.shape[0]
     B4 = B - B % 4
     nd4 = nd - nd % 4
     for b in range(0, B4, 4):
         for j in range(0, nd4, 4):
-            s00 = np.float32(0.0)
-            s01 = np.float32(0.0)
-            s02 = np.float32(0.0)
-            s03 = np.float32(0.0)
-            s10 = np.float32(0.0)
-            s11 = np.float32(0.0)
-            s12 = np.float32(0.0)
-            s13 = np.float32(0.0)
-            s20 = np.float32(0.0)
-            s21 = np.float32(0.0)
-            s22 = np.float32(0.0)
-            s23 = np.float32(0.0)
-            s30 = np.float32(0.0)
-            s31 = np.float32(0.0)
-            s32 = np.float32(0.0)
-            s33 = np.float32(0.0)
-            for k in range(m):
-                g0 = G[b, k]
-                g1 = G[b + 1, k]
-                g2 = G[b + 2, k]
-                g3 = G[b + 3, k]
-                u0 = U[j, k]
-                u1 = U[j + 1, k]
-                u2 = U[j + 2, k]
-                u3 = U[j + 3, k]
-                s00 += g0 * u0
-                s01 += g0 * u1
-                s02 += g0 * u2
-                s03 += g0 * u3
-                s10 += g1 * u0
-                s11 += g1 * u1
-                s12 += g1 * u2
-                s13 += g1 * u3
-                s20 += g2 * u0
-                s21 += g2 * u1
-                s22 += g2 * u2
-                s23 += g2 * u3
-                s30 += g3 * u0
-                s31 += g3 * u1
-                s32 += g3 * u2
-                s33 += g3 * u3
+            z = np.float32(0.0)
+            acc = (z, z, z, z, z, z, z, z, z, z, z, z, z, z, z, z)
+            g0, g1, g2, g3 = G[b], G[b + 1], G[b + 2], G[b + 3]
+            acc = _sums(Ulo[j], Ulo[j + 1], Ulo[j + 2], Ulo[j + 3], g0[:L], g1[:L], g2[:L], g3[:L], acc)
+            acc = _sums(Uhi[j], Uhi[j + 1], Uhi[j + 2], Uhi[j + 3], g0[L:], g1[L:], g2[L:], g3[L:], acc)
+            s00, s01, s02, s03, s10, s11, s12, s13, s20, s21, s22, s23, s30, s31, s32, s33 = acc
             F[b, j], F[b, j + 1], F[b, j + 2], F[b, j + 3] = s00, s01, s02, s03
             F[b + 1, j], F[b + 1, j + 1], F[b + 1, j + 2], F[b + 1, j + 3] = s10, s11, s12, s13
             F[b + 2, j], F[b + 2, j + 1], F[b + 2, j + 2], F[b + 2, j + 3] = s20, s21, s22, s23
             F[b + 3, j], F[b + 3, j + 1], F[b + 3, j + 2], F[b + 3, j + 3] = s30, s31, s32, s33
         for j in range(nd4, nd):
             for bb in range(b, b + 4):
-                s = np.float32(0.0)
-                for k in range(m):
-                    s += G[bb, k] * U[j, k]
-                F[bb, j] = s
+                F[bb, j] = _row(Ulo, Uhi, j, G[bb])
     for b in range(B4, B):
-        matvec4(U, G[b], F[b], np.float32(0.0))
+        _screen_one(Ulo, Uhi, G[b], F[b])
+
+
+@nb.njit(cache=True, fastmath=FAST, inline="always")
+def _sums(u0, u1, u2, u3, g0, g1, g2, g3, acc):
+    """One part of a ``_screen`` block: the 4 x 4 sums ``acc`` (variant-major) plus
+    g_v . u_r over the part's modes (rows ``u`` float32 or 16-bit, converted in registers);
+    the sums live in registers through the loop, so each loaded row feeds four products."""
+    s00, s01, s02, s03, s10, s11, s12, s13, s20, s21, s22, s23, s30, s31, s32, s33 = acc
+    for k in range(u0.size):
+        x0, x1, x2, x3 = g0[k], g1[k], g2[k], g3[k]
+        a0, a1, a2, a3 = np.float32(u0[k]), np.float32(u1[k]), np.float32(u2[k]), np.float32(u3[k])
+        s00 += x0 * a0
+        s01 += x0 * a1
+        s02 += x0 * a2
+        s03 += x0 * a3
+        s10 += x1 * a0
+        s11 += x1 * a1
+        s12 += x1 * a2
+        s13 += x1 * a3
+        s20 += x2 * a0
+        s21 += x2 * a1
+        s22 += x2 * a2
+        s23 += x2 * a3
+        s30 += x3 * a0
+        s31 += x3 * a1
+        s32 += x3 * a2
+        s33 += x3 * a3
+    return (s00, s01, s02, s03, s10, s11, s12, s13, s20, s21, s22, s23, s30, s31, s32, s33)
+
+
+@nb.njit(cache=True, fastmath=FAST, inline="always")
+def _row(Ulo, Uhi, j, g):
+    """g . U[j] in single precision (the rows of ``_screen``)."""
+    L = Ulo.shape[1]
+    gh = g[L:]
+    s = np.float32(0.0)
+    for k in range(L):
+        s += Ulo[j, k] * g[k]
+    for k in range(Uhi.shape[1]):
+        s += np.float32(Uhi[j, k]) * gh[k]
+    return s
 
 
 @nb.njit(cache=True, fastmath=FAST)
-def _dropper_vector(pr, hv, kfac, beta_d, gv, gv32):
-    """gv = (1 + a1 beta) q* - beta h (dropper force per unit k, and its float32 copy); |gv|."""
-    gn2 = 0.0
+def _screen_one(Ulo, Uhi, g, f):
+    """f[j] = g . U[j] in single precision for one variant, four rows a pass over g."""
+    nd, L = Ulo.shape
+    nd4 = nd - nd % 4
+    gh = g[L:]
+    for j in range(0, nd4, 4):
+        s0 = s1 = s2 = s3 = np.float32(0.0)
+        for k in range(L):
+            x = g[k]
+            s0 += Ulo[j, k] * x
+            s1 += Ulo[j + 1, k] * x
+            s2 += Ulo[j + 2, k] * x
+            s3 += Ulo[j + 3, k] * x
+        for k in range(Uhi.shape[1]):
+            x = gh[k]
+            s0 += np.float32(Uhi[j, k]) * x
+            s1 += np.float32(Uhi[j + 1, k]) * x
+            s2 += np.float32(Uhi[j + 2, k]) * x
+            s3 += np.float32(Uhi[j + 3, k]) * x
+        f[j], f[j + 1], f[j + 2], f[j + 3] = s0, s1, s2, s3
+    for j in range(nd4, nd):
+        f[j] = _row(Ulo, Uhi, j, g)
+
+
+@nb.njit(cache=True, fastmath=FAST)
+def _dropper_vector(pr, hv, kfac, beta_d, gv, gv32, L, gnorm):
+    """gv = (1 + a1 beta) q* - beta h (dropper force per unit k, and its float32 copy); into
+    ``gnorm`` |gv| and the norm of its modes from ``L`` on."""
     for k in range(pr.size):
         gk = kfac * pr[k] - beta_d * hv[k]
         gv[k] = gk
         gv32[k] = gk
-        gn2 += gk * gk
-    return np.sqrt(gn2)
+    _norms(gv, L, gnorm)
+
+
+@nb.njit(cache=True, fastmath=FAST, inline="always")
+def _norms(gv, L, gnorm):
+    """|gv| and the norm of its modes from L on into ``gnorm`` (a second short pass over gv,
+    which the pass before has just written: an accumulator split inside that pass by a branch
+    on k would keep it from vectorising)."""
+    lo, hi = gv[:L], gv[L:]
+    lo2 = 0.0
+    for k in range(lo.size):
+        lo2 += lo[k] * lo[k]
+    hi2 = 0.0
+    for k in range(hi.size):
+        hi2 += hi[k] * hi[k]
+    gnorm[0] = np.sqrt(lo2 + hi2)
+    gnorm[1] = np.sqrt(hi2)
 
 
 @nb.njit(cache=True, fastmath=FAST)
-def _advance(q, qd, qdd, pr, hv, gv, gv32, fv, ik, diag, nc, dt, gamma, kfac, beta_d, keep_h):
+def _advance(q, qd, qdd, pr, hv, gv, gv32, fv, ik, diag, nc, dt, gamma, kfac, beta_d, keep_h, L, gnorm):
     """End of the step, q = q* + Dh^-1 F, and in the same pass the next step's diagonal
     predictor q* = c_q q + c_v q' + c_a q'' (``diag`` = (c_q, c_v, c_a)) and history h, with its
-    dropper vector gv; returns |gv|. h is stored only where ``keep_h`` (the discrete dampers'
+    dropper vector gv, and its norms into ``gnorm`` (``_dropper_vector``). h is stored only where ``keep_h`` (the discrete dampers'
     predictor reads it; without dampers it lives only inside gv, and the pass writes one array
     less)."""
     a0, a1, a2, a3, a4, a5 = nc
     c_q, c_v, c_a = diag
-    gn2 = 0.0
     for k in range(q.size):
         qn = pr[k] + ik[k] * fv[k]
         anew = a0 * (qn - q[k]) - a2 * qd[k] - a3 * qdd[k]
@@ -299,8 +353,7 @@ def _advance(q, qd, qdd, pr, hv, gv, gv32, fv, ik, diag, nc, dt, gamma, kfac, be
         gk = kfac * p - beta_d * h
         gv[k] = gk
         gv32[k] = gk
-        gn2 += gk * gk
-    return np.sqrt(gn2)
+    _norms(gv, L, gnorm)
 
 
 @nb.njit(cache=True)
@@ -313,7 +366,7 @@ def _variants(B, P, S, nm, nd, ns, nsteps, pa, line, law):
             delta0[b, i] = static_penetration(law.law, law.kc, law.expo, pa.F_lift[b, i])
             force[b, i, 0] = pa.F_lift[b, i] if line.x_start[i] >= 0.0 else 0.0
     vs = Variants(np.zeros((B, nm)), np.zeros((B, nm)), np.zeros((B, nm)), np.zeros((B, nm)), np.zeros((B, nm)),
-                  np.zeros((B, nm)), np.zeros((B, nm), np.float32), np.zeros(B), np.zeros((B, nd)), np.zeros((B, nd)),
+                  np.zeros((B, nm)), np.zeros((B, nm), np.float32), np.zeros((B, 2)), np.zeros((B, nd)), np.zeros((B, nd)),
                   np.zeros((B, nd), np.bool_), delta0, delta0.copy(), np.full((B, P), law.v_min),
                   np.ones((B, P), np.bool_), delta0.copy(), np.zeros((B, P)), np.zeros((B, P)), np.zeros((B, P)),
                   np.zeros((B, nd), np.bool_), np.zeros(B, np.int64), np.zeros(B, np.int64), np.zeros(B, np.int64),
@@ -372,7 +425,7 @@ def _geometry(step, dt, line, cw, HUc, WHUc, ik, geo):
 
 
 @nb.njit(cache=True)
-def _damper_predictor(md, ik, kfac, beta_d, pr, hv, gv, gv32, gnorm, wb):
+def _damper_predictor(md, ik, kfac, beta_d, pr, hv, gv, gv32, gnorm, L, wb):
     """Modal predictor q* = K^-1 r: its diagonal part came with the last update (``_advance``);
     the discrete dampers add their Woodbury part here, for every variant."""
     Uc, damp_s, Hc, Wd = md.Uc, md.damp_s, md.Hc, md.Wd
@@ -393,7 +446,7 @@ def _damper_predictor(md, ik, kfac, beta_d, pr, hv, gv, gv32, gnorm, wb):
             if sst[j] != 0.0:
                 for k in range(nm):
                     prb[k] += ik[k] * sst[j] * Uc[j, k]
-        gnorm[b] = _dropper_vector(prb, hvb, kfac, beta_d, gv[b], gv32[b])
+        _dropper_vector(prb, hvb, kfac, beta_d, gv[b], gv32[b], L, gnorm[b])
 
 
 @nb.njit(cache=True, inline="always")
@@ -401,16 +454,18 @@ def _dropper_forces(dm, eps_fac, gv, gv32, gnorm, flow, fstar, fex):
     """Predicted dropper forces of every variant: screened in single precision (a dropper whose
     force the bound cannot place on one side of zero gets its exact F*_j in ``settle``), or
     exact in double precision without the screen."""
-    d_T0, d_k, ud_norm = dm.T0, dm.k, dm.ud_norm
+    d_T0, d_k, ud_scale, ud_norm, ud_err = dm.T0, dm.k, dm.ud_scale, dm.ud_norm, dm.ud_err
     nd = d_T0.size
     B = gv.shape[0]
-    if dm.Ud32.shape[0] == nd and nd > 0:
-        _screen(dm.Ud32, gv32, flow)
+    if dm.Ulo.shape[0] == nd and nd > 0:
+        _screen(dm.Ulo, dm.Uhi, gv32, flow)
         for b in range(B):
-            eps = eps_fac * gnorm[b]
+            gn, gn_hi = gnorm[b, 0], gnorm[b, 1]
             for j in range(nd):
-                flow[b, j] = (d_T0[j] + d_k[j] * flow[b, j]) - (d_k[j] * (eps * ud_norm[j] + 1e-30)
-                                                                 + 1e-12 * abs(d_T0[j]))
+                # the float32 product's round-off, and the copy's remainders (first modes, the others)
+                bound = gn * (eps_fac * ud_norm[j] + ud_err[j, 0]) + gn_hi * ud_err[j, 1] + 1e-30
+                flow[b, j] = (d_T0[j] + d_k[j] * (ud_scale[j] * flow[b, j])) - (d_k[j] * bound
+                                                                                 + 1e-12 * abs(d_T0[j]))
                 fex[b, j] = False
     elif nd > 0:
         Ud = dm.Ud
@@ -565,6 +620,7 @@ def integrate(md, dm, wire, sm, pa, line, law, st):
     ik = 1.0 / (w2 + a0 + a1 * delta)
     kfac = 1.0 + a1 * beta_d          # keff_j = kfac k_j
     eps_fac = 2.0 * (nm + 2) * U32 / (1.0 - (nm + 2) * U32)
+    L = dm.Ulo.shape[1]                # the screen's float32 modes
     diag = (ik * (a0 + a1 * delta), ik * (a2 + a4 * delta), ik * (a3 + a5 * delta))   # c_q, c_v, c_a
     vs, ps, out = _variants(B, P, S, nm, nd, sm.phi_s.shape[0], nsteps, pa, line, law)
     q, qd, qdd, pr, hv, gv, gv32, gnorm, fstar, flow, fex = vs[:11]
@@ -592,7 +648,7 @@ def integrate(md, dm, wire, sm, pa, line, law, st):
     for step in range(1, nsteps + 1):
         _geometry(step, dt, line, cw, md.HUc, md.WHUc, ik, geo)
         if nr > 0:
-            _damper_predictor(md, ik, kfac, beta_d, pr, hv, gv, gv32, gnorm, wb)
+            _damper_predictor(md, ik, kfac, beta_d, pr, hv, gv, gv32, gnorm, L, wb)
         _dropper_forces(dm, eps_fac, gv, gv32, gnorm, flow, fstar, fex)
         for b in range(B):
             # ------------ exact forces of the slack droppers, pantograph predictors, gaps
@@ -618,8 +674,8 @@ def integrate(md, dm, wire, sm, pa, line, law, st):
             # ------------ update: q = q* + Dh^-1 (F + Uc^T coef), F = sum lam Phi^T b
             _modal_force(kind, eid, lam, m, psi, Ud, md, hc, fv, wb[4], wb[5])
             qb = q[b]
-            gnorm[b] = _advance(qb, qd[b], qdd[b], pr[b], hv[b], gvb, gv32[b], fv, ik, diag, nc, dt, gamma, kfac,
-                                beta_d, nr > 0)
+            _advance(qb, qd[b], qdd[b], pr[b], hv[b], gvb, gv32[b], fv, ik, diag, nc, dt, gamma, kfac, beta_d, nr > 0,
+                     L, gnorm[b])
             for j in range(nd):
                 if slb[j]:
                     slack_steps[b] += 1

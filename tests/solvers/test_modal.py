@@ -7,7 +7,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from solvers import fe, modal
-from solvers.modal import basis as modal_basis, eigen as modal_eigen, structure as modal_structure
+from solvers.modal import basis as modal_basis, eigen as modal_eigen, kernel as modal_kernel, structure as modal_structure
 from solvers.fe import statics
 from solvers.params import (ContactParams, ModalParams, RunParams, StitchParams, StitchSimplificationParams, WireParams)
 
@@ -182,8 +182,63 @@ def test_simplified_stitch_needs_a_stitch_wire():
         modal_structure.overhead(SMALL, 1.0, StitchSimplificationParams())
 
 
+def _screen_rows_and_vectors(rng, nd=13, m=300):
+    """Dropper rows and modal vectors that strain the screen's bound: rows spanning 30 decades
+    (float32 subnormals in the copy), a zero row, a row with one entry, vectors of mixed
+    magnitudes and one with its norm past the float32 modes."""
+    U = rng.normal(size=(nd, m)) * 10.0 ** rng.uniform(-30, 0, size=(nd, m))
+    U[0] = 0.0
+    U[1] = 0.0
+    U[1, m - 1] = 3.0
+    U[2, :modal.SCREEN_FLOAT_MODES] *= 1e20           # first modes far above the 16-bit part's scale
+    U[5] = rng.normal(size=m)                          # a row whose 16-bit scale one large entry sets, ...
+    U[5, m - 1] = 1e4
+    G = rng.normal(size=(5, m)) * 10.0 ** rng.uniform(-8, 0, size=(5, m))
+    G[4, :modal.SCREEN_FLOAT_MODES] = 0.0
+    Ulo, Uhi, scale, _, _ = modal.screen_rows(U)
+    rem = U[5] - scale[5] * np.concatenate([Ulo[5].astype(float), Uhi[5]])
+    G[3] = rem / np.linalg.norm(rem)                   # ... and a vector along its copy's remainder
+    return U, G
+
+
+def test_the_slack_screen_bound_is_a_lower_bound_of_the_exact_force():
+    """The screen's value of a dropper's predicted force (the 16-bit / float32 copy of its row,
+    less the bound of the copy's remainder and of the single-precision round-off) never exceeds
+    the force of the exact product, so a dropper it leaves taut is taut: the run's decisions,
+    hence its numbers, are those of the exact product whatever the rows and vectors."""
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        U, G = _screen_rows_and_vectors(rng)
+        nd, m = U.shape
+        B = G.shape[0]
+        exact = U @ G.T                                      # (nd, B): the extension per unit stiffness
+        T0 = -exact.T * (1.0 + rng.uniform(-1e-3, 1e-3, size=(B, nd)))   # forces near zero: the bound decides
+        k = np.ones(nd)
+        Ulo, Uhi, scale, norm, err = modal.screen_rows(U)
+        gn = np.zeros((B, 2))
+        for b in range(B):
+            modal_kernel._norms(G[b], Ulo.shape[1], gn[b])
+        eps_fac = 2.0 * (m + 2) * modal_kernel.U32 / (1.0 - (m + 2) * modal_kernel.U32)
+        flow = np.zeros((B, nd))
+        for b in range(B):
+            dm = modal_kernel.DropperModes(U, Ulo, Uhi, scale, norm, err, T0[b], k, np.zeros(nd), 0.0)
+            modal_kernel._dropper_forces(dm, eps_fac, G[b:b + 1], G[b:b + 1].astype(np.float32), gn[b:b + 1],
+                                         flow[b:b + 1], np.zeros((1, nd)), np.zeros((1, nd), np.bool_))
+        true = T0 + exact.T
+        # the exact product's own round-off (double precision, m terms) is below 1e-13 of |U_j| |g|
+        slack = 1e-13 * np.linalg.norm(U, axis=1)[None, :] * np.linalg.norm(G, axis=1)[:, None]
+        assert np.all(flow <= true + slack)
+    # and it decides: with tension well above the bound every dropper is placed without the exact product
+    dm = modal_kernel.DropperModes(U, Ulo, Uhi, scale, norm, err, np.abs(exact).max() * 10 + np.ones(nd), k,
+                                   np.zeros(nd), 0.0)
+    f1 = np.zeros((1, nd))
+    modal_kernel._dropper_forces(dm, eps_fac, G[:1], G[:1].astype(np.float32), gn[:1], f1, np.zeros((1, nd)),
+                                 np.zeros((1, nd), np.bool_))
+    assert np.all(f1 > 0.0)
+
+
 def test_single_precision_slack_screen_keeps_the_exact_decisions():
-    """The float32 screen of the predicted dropper forces only skips droppers whose side of
+    """The single-precision screen of the predicted dropper forces only skips droppers whose side of
     zero its rigorous rounding bound settles; the others are recomputed in double precision,
     so the run is the one of the exact product (the same kernel otherwise: bitwise here)."""
     r = run(element_length=1.0, time_step=2e-3)
