@@ -521,10 +521,12 @@ def _modal_force(kind, eid, lam, m, psi, Ud, md, hc, fv, acc, coef):
 
 
 @nb.njit(cache=True, inline="always")
-def _support_residual(kind, eid, lam, m, R_sc, R_sd, nrow, nw, sup_step):
-    """The residual part of each recorded support's uplift at this step: the residual
-    flexibility of this step's forces (``_support_modes`` adds the modes' part)."""
-    for s_ in range(sup_step.size):
+def _supports(kind, eid, lam, m, phi_s, R_sc, R_sd, nrow, nw, qb, sup_step):
+    """Support uplift of a variant at this step: modes + residual of this step's forces."""
+    ns = phi_s.shape[0]
+    if ns > 0:
+        matvec4(phi_s, qb, sup_step, 0.0)
+    for s_ in range(ns):
         u = 0.0
         for r in range(m):
             if kind[r] == 0:
@@ -534,62 +536,7 @@ def _support_residual(kind, eid, lam, m, R_sc, R_sd, nrow, nw, sup_step):
                         u += lam[r] * nw[i, a] * R_sc[s_, nrow[i, a]]
             else:
                 u += lam[r] * R_sd[s_, eid[r]]
-        sup_step[s_] = u
-
-
-@nb.njit(cache=True, fastmath=FAST)
-def _support_modes(phi_s, Q, zero, sup):
-    """sup[b, s] = phi_s[s] . Q[b] + sup[b, s] for every variant b: four supports by four
-    variants a pass, so each row of phi_s is read once for four variants (it was read once for
-    each), and every variant goes through the same four-wide code (a group of fewer than four
-    is filled up with ``zero``, a zero vector), so a variant's sums are the same whatever
-    batch it is in."""
-    ns, m = phi_s.shape
-    B = Q.shape[0]
-    ns4 = ns - ns % 4
-    for b in range(0, B, 4):
-        g0 = Q[b]
-        g1 = Q[b + 1] if b + 1 < B else zero
-        g2 = Q[b + 2] if b + 2 < B else zero
-        g3 = Q[b + 3] if b + 3 < B else zero
-        nb_ = min(4, B - b)
-        for j in range(0, ns4, 4):
-            s00 = s01 = s02 = s03 = s10 = s11 = s12 = s13 = 0.0
-            s20 = s21 = s22 = s23 = s30 = s31 = s32 = s33 = 0.0
-            for k in range(m):
-                x0, x1, x2, x3 = g0[k], g1[k], g2[k], g3[k]
-                p0, p1, p2, p3 = phi_s[j, k], phi_s[j + 1, k], phi_s[j + 2, k], phi_s[j + 3, k]
-                s00 += p0 * x0
-                s01 += p1 * x0
-                s02 += p2 * x0
-                s03 += p3 * x0
-                s10 += p0 * x1
-                s11 += p1 * x1
-                s12 += p2 * x1
-                s13 += p3 * x1
-                s20 += p0 * x2
-                s21 += p1 * x2
-                s22 += p2 * x2
-                s23 += p3 * x2
-                s30 += p0 * x3
-                s31 += p1 * x3
-                s32 += p2 * x3
-                s33 += p3 * x3
-            sums = ((s00, s01, s02, s03), (s10, s11, s12, s13), (s20, s21, s22, s23), (s30, s31, s32, s33))
-            for v in range(nb_):
-                for r in range(4):
-                    sup[b + v, j + r] = sums[v][r] + sup[b + v, j + r]
-        for j in range(ns4, ns):
-            s0 = s1 = s2 = s3 = 0.0
-            for k in range(m):
-                p = phi_s[j, k]
-                s0 += p * g0[k]
-                s1 += p * g1[k]
-                s2 += p * g2[k]
-                s3 += p * g3[k]
-            sums1 = (s0, s1, s2, s3)
-            for v in range(nb_):
-                sup[b + v, j] = sums1[v] + sup[b + v, j]
+        sup_step[s_] += u
 
 
 @nb.njit(cache=True, nogil=True)
@@ -643,7 +590,6 @@ def integrate(md, dm, wire, sm, pa, line, law, st):
     no_ext = np.zeros(nd)              # the predicted extension is inside F*_j
     rp = np.zeros(S)
     fv = np.zeros(nm)
-    zq = np.zeros(nm)                  # the zero variant that fills up a group of supports
     cw = (wire.x, wire.rows, wire.w0, wire.t0, wire.phi_cw, wire.R_e, wire.G_cd, wire.Gf_cd)
     for step in range(1, nsteps + 1):
         _geometry(step, dt, line, cw, md.HUc, md.WHUc, ik, geo)
@@ -692,7 +638,5 @@ def integrate(md, dm, wire, sm, pa, line, law, st):
                         hgt += entry(0, i, kind[r], eid[r], G.cc, G.cd, G.dc, G.dd) * lam[r]
                     height[b, i, step] = hgt
                     contact_advance(i, gap[b, i], delta_prev[b], v_imp[b], dlin[b], delta0[b], dt, law.v_min)
-            _support_residual(kind, eid, lam, m, sm.R_sc, sm.R_sd, geo.nrow, geo.nw, sup[b, :, step])
-        if sm.phi_s.shape[0] > 0:
-            _support_modes(sm.phi_s, q, zq, sup[:, :, step])
+            _supports(kind, eid, lam, m, sm.phi_s, sm.R_sc, sm.R_sd, geo.nrow, geo.nw, qb, sup[b, :, step])
     return force, height, pan, sup, slack_steps, max_iter_used, unconverged, n_exact
