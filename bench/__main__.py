@@ -51,10 +51,11 @@ def fe_phase_rows(repeat: int = 5) -> list[dict]:
     the ONE cold run (model, statics and factorisation not cached) whose wall time is the
     median of ``repeat``; then the same run with the catenary's set-up reused (``prepare``'s
     cache, as every further run of one catenary in a process gets it) and the banded
-    substitution against the general-order one, each as a ratio from interleaved repeats."""
+    substitution (two chains, the time loop's) against the one-chain one, each as a ratio from
+    interleaved repeats."""
     import numpy as np
 
-    from solvers.fe import banded, statics
+    from solvers.fe import banded, statics, twisted
     from solvers import fe
     from workbench.engine import solvers
     from workbench.config import convert
@@ -84,19 +85,21 @@ def fe_phase_rows(repeat: int = 5) -> list[dict]:
     prep = fe.prepare(cat, run.element_length, run.time_step, run.newmark_beta, run.newmark_gamma)
     b = np.random.default_rng(0).normal(size=prep.df.size)
     x, y = np.zeros_like(b), np.zeros_like(b)
-    L = prep.Lf[:, :prep.band + 1]     # the factor as computed, without the padding
-    banded.ldl_solve(prep.Lf, prep.df, b, x)
-    banded.ldl_solve_general(L, prep.df, b, y)
-    t_new, t_gen = [], []
+    Lp = banded.pad(prep.Lf)           # the one-chain substitution's storage
+    twisted.twisted_solve(prep.Kf, b, x)
+    banded.ldl_solve(Lp, prep.df, b, y)
+    t_two, t_one = [], []
     for _ in range(7):
-        for f, A, out in ((banded.ldl_solve, prep.Lf, t_new), (banded.ldl_solve_general, L, t_gen)):
-            t = time.perf_counter()
+        for f, args, out in ((twisted.twisted_solve, (prep.Kf, b, x), t_two),
+                             (banded.ldl_solve, (Lp, prep.df, b, y), t_one)):
+            t = time.process_time()
             for _ in range(500):
-                f(A, prep.df, b, x)
-            out.append((time.perf_counter() - t) / 500)
+                f(*args)
+            out.append((time.process_time() - t) / 500)
     rows.append({"name": f"banded substitution, FE step (n {b.size}, band {prep.band}): "
-                         "registers vs general order", "per_call_us": 1e6 * min(t_new),
-                 "ratio_vs_general": min(t_new) / min(t_gen), "same_result": bool(x.tobytes() == y.tobytes())})
+                         "two chains (twisted) vs one chain (registers)", "per_call_us": 1e6 * min(t_two),
+                 "ratio_vs_one_chain": min(t_two) / min(t_one),
+                 "max_rel_difference": float(np.abs(x - y).max() / np.abs(y).max())})
     return rows
 
 

@@ -12,7 +12,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from . import banded, newmark, stitch_simplified
+from . import banded, newmark, stitch_simplified, twisted
 from ..step import excitation, pantograph
 from ..step.active_set import MAX_ITERATIONS
 from .assembly import FEAssembly
@@ -32,8 +32,9 @@ class Prepared:
     Mb: np.ndarray      # M by diagonals: Mb[k, i] = M[i, i + k]
     Kb: np.ndarray      # K by diagonals, for the stiffness-proportional damping
     Cb: np.ndarray      # discrete dampers C_d by diagonals ((0, n): none, Rayleigh damping only)
-    Lf: np.ndarray      # L of K_eff = L D L^T, stored with ``banded.PADDED`` bands (``banded.pad``)
+    Lf: np.ndarray      # L of K_eff = L D L^T (``banded.ldl_factor``), from which Z is computed
     df: np.ndarray
+    Kf: twisted.Twisted  # the two-chain factor of K_eff, the time loop's substitution
     Z: np.ndarray       # band of K_eff^-1 by rows, Z[i, k] = (i, i + k)
     Zr: np.ndarray      # the same by columns, Zr[j, d] = (j - d, j) (``newmark.integrate``)
     factorisation_s: float = 0.0   # wall time of K_eff, its LDL^T and the band of its inverse
@@ -60,7 +61,8 @@ def prepare(cat: CatenaryParams, element_length: float, dt: float,
         Cd = stitch_simplified.damping_matrix(m.n, dampers)
         Keff = Keff + a1 * Cd
     p = banded.bandwidth(Keff)
-    Lf, df = banded.ldl_factor(banded.to_band(Keff, p))
+    U = banded.to_band(Keff, p)
+    Lf, df = banded.ldl_factor(U)
     Z = banded.local_inverse(Lf, df)
     Zr = np.zeros_like(Z)
     for d in range(1, Z.shape[1]):
@@ -68,7 +70,7 @@ def prepare(cat: CatenaryParams, element_length: float, dt: float,
     Mb = np.ascontiguousarray(banded.to_band(m.M, p).T)
     Kb = np.ascontiguousarray(banded.to_band(m.K, p).T)
     Cb = np.ascontiguousarray(banded.to_band(Cd, p).T) if dampers else np.zeros((0, m.n))
-    return Prepared(m, st, Mb, Kb, Cb, banded.pad(Lf), df, Z, Zr, time.perf_counter() - t, p)
+    return Prepared(m, st, Mb, Kb, Cb, Lf, df, twisted.twisted_factor(U), Z, Zr, time.perf_counter() - t, p)
 
 
 def simulate(cat: CatenaryParams, pantos: list[PantographParams], contact: ContactParams,
@@ -98,7 +100,7 @@ def simulate(cat: CatenaryParams, pantos: list[PantographParams], contact: Conta
     alpha_r, beta_r = m.damping
     t_loop = time.perf_counter()
     force, height, stages, sup, slack_steps, iters, unconverged = newmark.integrate(
-        newmark.Catenary(prep.Mb, prep.Kb, prep.Cb, prep.Lf, prep.df, prep.Z, prep.Zr, alpha_r, beta_r),
+        newmark.Catenary(prep.Mb, prep.Kb, prep.Cb, prep.Kf, prep.Z, prep.Zr, alpha_r, beta_r),
         newmark.ContactWire(m.cw_x, np.stack([m.cw_w, m.cw_t], 1).astype(np.int64), st.cw_w, st.cw_t),
         newmark.DropperTable(m.dropper_cw, m.dropper_top, m.dropper_k, beta_r * m.dropper_k, st.dropper_force, ratio),
         m.support_cw, pa, Line(x_start, run.speed, cat.length, irr), contact_law(contact),

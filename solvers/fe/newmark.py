@@ -22,7 +22,8 @@ import numba as nb
 import numpy as np
 
 from ..step.active_set import Blocks, Contacts, Droppers, Scratch, contact_force, settle
-from .banded import dia_matvec2, dia_matvec_add, ldl_solve
+from .banded import dia_matvec2, dia_matvec_add
+from .twisted import Twisted, twisted_solve
 from ..step.contact import contact_advance, contact_element, static_penetration
 from ..step.pantograph import PantographState, contact_point, pantograph_correct, pantograph_predict
 from ..step.timestep import newmark_constants
@@ -30,15 +31,14 @@ from ..step.timestep import newmark_constants
 
 class Catenary(NamedTuple):
     """The catenary's assembled Newmark parts: M, K by diagonals (``Mb``, ``Kb``), the discrete
-    dampers C_d by diagonals (``Cb``; (0, n): none), the LDL^T factors of K_eff (``Lf``,
-    ``df``), the band of K_eff^-1 by rows ``Z`` and by columns ``Zr``, and the Rayleigh
+    dampers C_d by diagonals (``Cb``; (0, n): none), the two-chain factor of K_eff (``Kf``,
+    ``twisted.twisted_factor``), the band of K_eff^-1 by rows ``Z`` and by columns ``Zr``, and the Rayleigh
     coefficients ``alpha``, ``beta_r`` (C = alpha M + beta_r K + C_d)."""
 
     Mb: np.ndarray
     Kb: np.ndarray
     Cb: np.ndarray
-    Lf: np.ndarray
-    df: np.ndarray
+    Kf: Twisted
     Z: np.ndarray
     Zr: np.ndarray
     alpha: float
@@ -142,7 +142,7 @@ def _predict(cat, dr, state, ds, us, r1, x2, nc):
         for k in range(n):
             x2[k] = a1 * u[k] + a4 * v[k] + a5 * acc[k]
         dia_matvec_add(cat.Cb, x2, r1)
-    ldl_solve(cat.Lf, cat.df, r1, us)
+    twisted_solve(cat.Kf, r1, us)
     d_cw, d_top, d_k, d_c, d_T0 = dr.cw, dr.top, dr.k, dr.c, dr.T0
     keff, off, ucw, utop = ds.keff, ds.off, ds.ucw, ds.utop
     for j in range(d_cw.size):

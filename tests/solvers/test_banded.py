@@ -2,7 +2,7 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 
-from solvers.fe import banded
+from solvers.fe import banded, twisted
 
 
 def random_spd_band(n=60, p=4, seed=0):
@@ -140,3 +140,63 @@ def test_lu_reports_a_singular_matrix():
     A[:, 7] = 0.0
     *_, info = banded.lu_factor(general_band(A, 2))
     assert info > 0
+
+
+def dense_ldl(L, d):
+    """L D L^T as a dense matrix, from ``ldl_factor``'s band storage."""
+    n, q = L.shape
+    Lm = np.eye(n)
+    for k in range(1, q):
+        Lm[np.arange(k, n), np.arange(n - k)] = L[:n - k, k]
+    return Lm @ np.diag(d) @ Lm.T
+
+
+def roundoff_bound(A, p):
+    """Forward error bound of a banded LDL^T solve of an SPD matrix: its backward error is at
+    most ~(p + 1) eps |L| D |L^T| (Higham, Accuracy and Stability, Thm 10.3, Cholesky with p + 1
+    terms a row), so the relative error of x is at most (p + 1) eps cond(A), here with a
+    factor 4 for the separator's dense block and the Schur update."""
+    return 4 * (p + 1) * np.finfo(float).eps * np.linalg.cond(A)
+
+
+def test_twisted_solve_matches_a_dense_solve_for_every_band_and_size():
+    """The two-chain factorisation (T natural, B reversed, a separator of p or p + 1 rows and
+    its dense Schur complement) against LAPACK's dense solve, for bands 0..12 (the register
+    copies 5, 8, 10 and the loop copy) and n from 1 (all separator: n < 2p + 2) to a few
+    hundred, in place too; the register copy gives the loop copy's result bit for bit."""
+    for p in range(0, 13):
+        for n in sorted({1, 2, 3, p + 1, 2 * p + 1, 2 * p + 2, 2 * p + 3, 40, 41, 257}):
+            q = min(p, max(n - 1, 0))
+            A = random_spd_band(n=n, p=q, seed=7 * p + n)
+            f = twisted.twisted_factor(banded.to_band(sp.csr_matrix(A), q))
+            m, s = twisted.split(n, q)
+            assert f.LT.shape == (m, twisted.width(q) + 1) and f.Ls.shape == (s, s) and 2 * m + s == n
+            b = np.random.default_rng(n).normal(size=n)
+            x = np.zeros(n)
+            twisted.twisted_solve(f, b, x)
+            ref = np.linalg.solve(A, b)
+            assert np.abs(x - ref).max() <= roundoff_bound(A, q) * np.abs(ref).max(), (p, n)
+            z = b.copy()
+            twisted.twisted_solve(f, z, z)
+            assert np.array_equal(z, x), (p, n)
+            y = np.zeros(n)
+            twisted._sweeps_loops(f, b, y)
+            assert np.array_equal(y, x), (p, n)
+
+
+def test_twisted_solve_on_a_real_effective_stiffness():
+    """K_eff of a 3-span catenary (``fe.prepare``: h 1 m, dt 2 ms) and of a stitched one: the
+    time loop's two-chain solve equals the one-chain ``ldl_solve`` of the same matrix to
+    round-off (the bound of ``roundoff_bound``)."""
+    from solvers import fe
+    from cases import SMALL, STITCHED
+
+    for cat in (SMALL, STITCHED):
+        prep = fe.prepare(cat, 1.0, 2e-3)
+        n = prep.df.size
+        A = dense_ldl(prep.Lf, prep.df)
+        b = np.random.default_rng(0).normal(size=n)
+        x, y = np.zeros(n), np.zeros(n)
+        twisted.twisted_solve(prep.Kf, b, x)
+        banded.ldl_solve(banded.pad(prep.Lf), prep.df, b, y)
+        assert np.abs(x - y).max() <= roundoff_bound(A, prep.band) * np.abs(y).max()
