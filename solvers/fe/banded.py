@@ -258,6 +258,19 @@ def dia_matvec2(D1, x1, D2, x2, y):
 
 
 @nb.njit(cache=True)
+def dia_matvec(D, x, y):
+    """y = A x for a symmetric band matrix stored by diagonals, D[k, i] = A[i, i + k]."""
+    q, n = D.shape
+    for i in range(n):
+        y[i] = D[0, i] * x[i]
+    for k in range(1, q):
+        for i in range(n - k):
+            y[i] += D[k, i] * x[i + k]
+        for i in range(n - k):
+            y[i + k] += D[k, i] * x[i]
+
+
+@nb.njit(cache=True)
 def dia_matvec_add(D, x, y):
     """y += A x for a symmetric band matrix stored by diagonals, D[k, i] = A[i, i + k]."""
     q, n = D.shape

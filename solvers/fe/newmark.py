@@ -3,7 +3,8 @@
 The catenary is linear about its static state; its Newmark effective stiffness
 K_eff = K + a0 M + a1 C is factorised once (banded LDL^T). Each step:
 
-1. predictor u* = K_eff^{-1} r (no nonlinear forces) for the catenary, z* for each pantograph;
+1. predictor u* = K_eff^{-1} r (no nonlinear forces) for the catenary, z* for each pantograph,
+   with one band product (``_history``);
 2. the nonlinear forces -- contact force at each pantograph, correction of every slack
    dropper -- are the unknowns of a small system built from the local compliance
    G = b^T K_eff^{-1} b, read from the band of K_eff^{-1} (which decays exponentially, so
@@ -22,7 +23,7 @@ import numba as nb
 import numpy as np
 
 from ..step.active_set import Blocks, Contacts, Droppers, Scratch, contact_force, settle
-from .banded import dia_matvec2, dia_matvec_add
+from .banded import dia_matvec, dia_matvec_add
 from .twisted import Twisted, twisted_solve
 from ..step.contact import contact_advance, contact_element, static_penetration
 from ..step.pantograph import PantographState, contact_point, pantograph_correct, pantograph_predict
@@ -30,13 +31,13 @@ from ..step.timestep import newmark_constants
 
 
 class Catenary(NamedTuple):
-    """The catenary's assembled Newmark parts: M, K by diagonals (``Mb``, ``Kb``), the discrete
-    dampers C_d by diagonals (``Cb``; (0, n): none), the two-chain factor of K_eff (``Kf``,
-    ``twisted.twisted_factor``), the band of K_eff^-1 by rows ``Z`` and by columns ``Zr``, and the Rayleigh
-    coefficients ``alpha``, ``beta_r`` (C = alpha M + beta_r K + C_d)."""
+    """The catenary's assembled Newmark parts: M by diagonals (``Mb``; K enters through K_eff
+    only, ``history_coefficients``), the discrete dampers C_d by diagonals (``Cb``; (0, n):
+    none), the two-chain factor of K_eff (``Kf``, ``twisted.twisted_factor``), the band of
+    K_eff^-1 by rows ``Z`` and by columns ``Zr``, and the Rayleigh coefficients ``alpha``,
+    ``beta_r`` (C = alpha M + beta_r K + C_d)."""
 
     Mb: np.ndarray
-    Kb: np.ndarray
     Cb: np.ndarray
     Kf: Twisted
     Z: np.ndarray
@@ -91,14 +92,29 @@ def _compliance(Z, W, dof_a, w_a, n_a, dof_b, w_b, n_b):
     return g
 
 
+@nb.njit(cache=True)
+def history_coefficients(alpha, beta_r, a0, a1):
+    """(c_h, c_g, c_d) of the predictor with one band product. Its right-hand side is
+    M x1 + C x2 with x1 = a0 u + a2 v + a3 a, x2 = a1 u + a4 v + a5 a and C = alpha M + beta_r K
+    + C_d. K_eff = c_K K + c_M M + a1 C_d (c_K = 1 + a1 beta_r, c_M = a0 + a1 alpha), so
+    beta_r K = (beta_r / c_K)(K_eff - c_M M - a1 C_d) and
+
+        u* = K_eff^-1 (M h + c_d C_d x2) + g,  h = x1 + c_h x2,  g = c_g x2,
+
+    c_h = alpha - beta_r c_M / c_K, c_g = beta_r / c_K, c_d = 1 / c_K: the same u* as
+    K_eff^-1 (M x1 + C x2) in exact arithmetic, without the product K x2."""
+    c_k = 1.0 + a1 * beta_r
+    return alpha - beta_r * (a0 + a1 * alpha) / c_k, beta_r / c_k, 1.0 / c_k
+
+
 @nb.njit(cache=True, inline="always")
-def _history(k, u, v, acc, alpha, beta_r, a0, a1, a2, a3, a4, a5, t1, t2):
-    """Entry k of the predictor's history vectors: t1 = x1 + alpha x2, t2 = beta_r x2 with
-    x1 = a0 u + a2 v + a3 a, x2 = a1 u + a4 v + a5 a (Rayleigh C = alpha M + beta_r K)."""
+def _history(k, u, v, acc, hc, a0, a1, a2, a3, a4, a5, h, g):
+    """Entry k of the predictor's history vectors h = x1 + c_h x2, g = c_g x2
+    (``history_coefficients`` ``hc``)."""
     x1 = a0 * u[k] + a2 * v[k] + a3 * acc[k]
     x2 = a1 * u[k] + a4 * v[k] + a5 * acc[k]
-    t1[k] = x1 + alpha * x2
-    t2[k] = beta_r * x2
+    h[k] = x1 + hc[0] * x2
+    g[k] = hc[1] * x2
 
 
 @nb.njit(cache=True)
@@ -130,19 +146,23 @@ def _dropper_elements(Z, W, dr):
 
 
 @nb.njit(cache=True, inline="always")
-def _predict(cat, dr, state, ds, us, r1, x2, nc):
-    """Catenary predictor u* = K_eff^-1 r into ``us``; the droppers as Kelvin-Voigt elements
+def _predict(cat, dr, state, ds, us, r1, x2, nc, hc):
+    """Catenary predictor u* = K_eff^-1 (M h + c_d C_d x2) + g into ``us``
+    (``history_coefficients`` ``hc``); the droppers as Kelvin-Voigt elements
     (k, c): with the Newmark velocity, the force T0 + k e + c e' at the end of the step is
     keff_j e + off_j in the extension e (into ``ds``), with u* at their ends."""
     a0, a1, a2, a3, a4, a5 = nc
-    u, v, acc, t1, t2 = state
+    u, v, acc, h, g = state
     n = u.size
-    dia_matvec2(cat.Mb, t1, cat.Kb, t2, r1)
-    if cat.Cb.shape[0] > 0:   # + C_d x2, x2 = a1 u + a4 v + a5 a of the state at the start of the step
+    dia_matvec(cat.Mb, h, r1)
+    if cat.Cb.shape[0] > 0:   # + c_d C_d x2, x2 = a1 u + a4 v + a5 a of the state at the start of the step
+        c_d = hc[2]
         for k in range(n):
-            x2[k] = a1 * u[k] + a4 * v[k] + a5 * acc[k]
+            x2[k] = c_d * (a1 * u[k] + a4 * v[k] + a5 * acc[k])
         dia_matvec_add(cat.Cb, x2, r1)
     twisted_solve(cat.Kf, r1, us)
+    for k in range(n):
+        us[k] += g[k]
     d_cw, d_top, d_k, d_c, d_T0 = dr.cw, dr.top, dr.k, dr.c, dr.T0
     keff, off, ucw, utop = ds.keff, ds.off, ds.ucw, ds.utop
     for j in range(d_cw.size):
@@ -247,18 +267,17 @@ def _update_band(cat, us, sc, m, geo, jel):
 
 
 @nb.njit(cache=True, inline="always")
-def _advance(cat, state, us, nc, dt, gamma):
+def _advance(state, us, nc, hc, dt, gamma):
     """End of the step u = u*, with the Newmark velocity and acceleration, and the next step's
     history vectors in the same pass."""
     a0, a1, a2, a3, a4, a5 = nc
-    u, v, acc, t1, t2 = state
-    alpha, beta_r = cat.alpha, cat.beta_r
+    u, v, acc, h, g = state
     for k in range(u.size):
         anew = a0 * (us[k] - u[k]) - a2 * v[k] - a3 * acc[k]
         v[k] += dt * ((1.0 - gamma) * acc[k] + gamma * anew)
         acc[k] = anew
         u[k] = us[k]
-        _history(k, u, v, acc, alpha, beta_r, a0, a1, a2, a3, a4, a5, t1, t2)
+        _history(k, u, v, acc, hc, a0, a1, a2, a3, a4, a5, h, g)
 
 
 @nb.njit(cache=True, inline="always")
@@ -296,9 +315,8 @@ def integrate(cat, wire, dr, sup_dof, pa, line, law, st):
     contact law (``contact.ContactLaw``), ``st`` the stepping (``timestep.Stepping``).
 
     ``cat.Cb``: the discrete dampers' matrix C_d by diagonals (seed 000's simplified stitch),
-    the non-Rayleigh part of C (K_eff holds a1 C_d already); its predictor term C_d x2 is added
-    to the history's product; a (0, n) array: none, and the step is the Rayleigh-only one
-    unchanged.
+    the non-Rayleigh part of C (K_eff holds a1 C_d already); its predictor term c_d C_d x2 is
+    added to the history's product (``history_coefficients``); a (0, n) array: none.
 
     ``cat.Z``: the band of K_eff^-1 by rows (``Z[i, k]`` = entry (i, i + k)); ``cat.Zr`` the
     same band by columns (``Zr[j, d]`` = entry (j - d, j)), so that the update of the DOFs
@@ -315,7 +333,8 @@ def integrate(cat, wire, dr, sup_dof, pa, line, law, st):
     nc = newmark_constants(dt, st.beta, st.gamma)
     a0, a1, a2, a3, a4, a5 = nc
 
-    state = (np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n))   # u, v, a, t1, t2
+    state = (np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n))   # u, v, a, h, g
+    hc = history_coefficients(cat.alpha, cat.beta_r, a0, a1)
     us = np.zeros(n)
     r1 = np.zeros(n)
     x2 = np.zeros(n if cat.Cb.shape[0] > 0 else 0)
@@ -354,13 +373,13 @@ def integrate(cat, wire, dr, sup_dof, pa, line, law, st):
     H = Blocks(np.zeros((P, P)), np.zeros((P, nd)), Gcd, jel[4])   # H.cd: contact i under dropper j, G(j, i)
     jel = (jel[0], jel[1], jel[2])
 
-    # the predictor's history vectors t1 (M part) and t2 (K part) of the state at the start
-    # of the step; each step's update computes the next step's in the same pass
-    u, v, acc, t1, t2 = state
+    # the predictor's history vectors h (under M) and g (added to the solve) of the state at
+    # the start of the step; each step's update computes the next step's in the same pass
+    u, v, acc, h, g = state
     for k in range(n):
-        _history(k, u, v, acc, cat.alpha, cat.beta_r, a0, a1, a2, a3, a4, a5, t1, t2)
+        _history(k, u, v, acc, hc, a0, a1, a2, a3, a4, a5, h, g)
     for step in range(1, nsteps + 1):
-        _predict(cat, dr, state, ds, us, r1, x2, nc)
+        _predict(cat, dr, state, ds, us, r1, x2, nc, hc)
         _geometry(step, dt, wire, line, pa, ps, geo, cs, us, delta0, rp, nc)
         _contact_blocks(Z, W, n, cs.on, geo, jel, G, H)
         m, it, unconv, _ = settle(cs, law, dt, ds, G, H, sc, st.max_iter)
@@ -369,7 +388,7 @@ def integrate(cat, wire, dr, sup_dof, pa, line, law, st):
         if it > max_iter_used:
             max_iter_used = it
         _update_band(cat, us, sc, m, geo, jel)
-        _advance(cat, state, us, nc, dt, st.gamma)
+        _advance(state, us, nc, hc, dt, st.gamma)
         nslack = 0
         for j in range(nd):
             if ds.slack[j]:

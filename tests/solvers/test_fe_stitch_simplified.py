@@ -70,7 +70,7 @@ def test_no_dampers_take_the_rayleigh_only_path():
     plain = fe.prepare(SMALL, 1.0, 2e-3)
     assert plain.Cb.shape == (0, plain.model.n)
     damped = fe.prepare(STITCHED, 1.0, 2e-3, stitch=StitchSimplificationParams(13.0, 7e5, 2000.0))
-    assert damped.Cb.shape == damped.Kb.shape
+    assert damped.Cb.shape == damped.Mb.shape
 
 
 def test_fe_refuses_what_modal_refuses():
