@@ -30,6 +30,7 @@ class Prepared:
     model: FEAssembly
     static: StaticState
     Mb: np.ndarray      # M by diagonals: Mb[k, i] = M[i, i + k]
+    Mk: np.ndarray      # the off-diagonals of Mb that are not all zero (``banded.nonzero_diagonals``)
     Cb: np.ndarray      # discrete dampers C_d by diagonals ((0, n): none, Rayleigh damping only)
     Lf: np.ndarray      # L of K_eff = L D L^T (``banded.ldl_factor``), from which Z is computed
     df: np.ndarray
@@ -68,7 +69,7 @@ def prepare(cat: CatenaryParams, element_length: float, dt: float,
         Zr[d:, d] = Z[:-d, d]
     Mb = np.ascontiguousarray(banded.to_band(m.M, p).T)
     Cb = np.ascontiguousarray(banded.to_band(Cd, p).T) if dampers else np.zeros((0, m.n))
-    return Prepared(m, st, Mb, Cb, Lf, df, twisted.twisted_factor(U), Z, Zr, time.perf_counter() - t, p)
+    return Prepared(m, st, Mb, banded.nonzero_diagonals(Mb), Cb, Lf, df, twisted.twisted_factor(U), Z, Zr, time.perf_counter() - t, p)
 
 
 def simulate(cat: CatenaryParams, pantos: list[PantographParams], contact: ContactParams,
@@ -98,7 +99,7 @@ def simulate(cat: CatenaryParams, pantos: list[PantographParams], contact: Conta
     alpha_r, beta_r = m.damping
     t_loop = time.perf_counter()
     force, height, stages, sup, slack_steps, iters, unconverged = newmark.integrate(
-        newmark.Catenary(prep.Mb, prep.Cb, prep.Kf, prep.Z, prep.Zr, alpha_r, beta_r),
+        newmark.Catenary(prep.Mb, prep.Mk, prep.Cb, prep.Kf, prep.Z, prep.Zr, alpha_r, beta_r),
         newmark.ContactWire(m.cw_x, np.stack([m.cw_w, m.cw_t], 1).astype(np.int64), st.cw_w, st.cw_t),
         newmark.DropperTable(m.dropper_cw, m.dropper_top, m.dropper_k, beta_r * m.dropper_k, st.dropper_force, ratio),
         m.support_cw, pa, Line(x_start, run.speed, cat.length, irr), contact_law(contact),

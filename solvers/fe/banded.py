@@ -243,31 +243,36 @@ def local_inverse(L: np.ndarray, d: np.ndarray, tol: float = 1e-13, w_max: int =
         W *= 2
 
 
-@nb.njit(cache=True)
-def dia_matvec2(D1, x1, D2, x2, y):
-    """y = A1 x1 + A2 x2 for symmetric band matrices stored by diagonals, D[k, i] = A[i, i + k].
-    Diagonal-wise loops are long and contiguous, so they vectorise."""
-    q, n = D1.shape
-    for i in range(n):
-        y[i] = D1[0, i] * x1[i] + D2[0, i] * x2[i]
-    for k in range(1, q):
-        for i in range(n - k):
-            y[i] += D1[k, i] * x1[i + k] + D2[k, i] * x2[i + k]
-        for i in range(n - k):
-            y[i + k] += D1[k, i] * x1[i] + D2[k, i] * x2[i]
+def nonzero_diagonals(D: np.ndarray) -> np.ndarray:
+    """The off-diagonals k >= 1 of a band matrix by diagonals (``D[k, i] = A[i, i + k]``)
+    with an entry that is not zero: the ones ``dia_matvec`` takes."""
+    return np.array([k for k in range(1, D.shape[0]) if D[k].any()], dtype=np.int64)
 
 
 @nb.njit(cache=True)
-def dia_matvec(D, x, y):
-    """y = A x for a symmetric band matrix stored by diagonals, D[k, i] = A[i, i + k]."""
+def dia_matvec(D, ks, x, y):
+    """y = A x for a symmetric band matrix stored by diagonals, D[k, i] = A[i, i + k], taking
+    the off-diagonals ``ks`` (ascending; ``nonzero_diagonals``: a zero one adds exact zeros).
+    Row i gets its terms in the order diagonal, then for each k the one of A[i, i + k], then
+    that of A[i, i - k]; the two of each k are added in one contiguous loop over the rows that
+    have both (one pass over y for each k, not two), so the loops vectorise."""
     q, n = D.shape
     for i in range(n):
         y[i] = D[0, i] * x[i]
-    for k in range(1, q):
-        for i in range(n - k):
+    for k in ks:
+        for i in range(min(k, n - k)):          # rows above the lower band: A[i, i + k] only
             y[i] += D[k, i] * x[i + k]
-        for i in range(n - k):
-            y[i + k] += D[k, i] * x[i]
+        if n > 2 * k:
+            _add_pair(y[k:n - k], D[k, k:n - k], x[2 * k:], D[k, :n - 2 * k], x[:n - 2 * k])
+        for i in range(max(n - k, k), n):        # rows below the upper band: A[i, i - k] only
+            y[i] += D[k, i - k] * x[i - k]
+
+
+@nb.njit(cache=True)
+def _add_pair(y, du, xu, dl, xl):
+    """y += du xu, then + dl xl, entry by entry (views starting at 0, so the loop vectorises)."""
+    for t in range(y.size):
+        y[t] = (y[t] + du[t] * xu[t]) + dl[t] * xl[t]
 
 
 @nb.njit(cache=True)

@@ -31,13 +31,14 @@ from ..step.timestep import newmark_constants
 
 
 class Catenary(NamedTuple):
-    """The catenary's assembled Newmark parts: M by diagonals (``Mb``; K enters through K_eff
-    only, ``history_coefficients``), the discrete dampers C_d by diagonals (``Cb``; (0, n):
+    """The catenary's assembled Newmark parts: M by diagonals (``Mb``, its nonzero
+    off-diagonals ``Mk``; K enters through K_eff only, ``history_coefficients``), the discrete dampers C_d by diagonals (``Cb``; (0, n):
     none), the two-chain factor of K_eff (``Kf``, ``twisted.twisted_factor``), the band of
     K_eff^-1 by rows ``Z`` and by columns ``Zr``, and the Rayleigh coefficients ``alpha``,
     ``beta_r`` (C = alpha M + beta_r K + C_d)."""
 
     Mb: np.ndarray
+    Mk: np.ndarray
     Cb: np.ndarray
     Kf: Twisted
     Z: np.ndarray
@@ -154,7 +155,7 @@ def _predict(cat, dr, state, ds, us, r1, x2, nc, hc):
     a0, a1, a2, a3, a4, a5 = nc
     u, v, acc, h, g = state
     n = u.size
-    dia_matvec(cat.Mb, h, r1)
+    dia_matvec(cat.Mb, cat.Mk, h, r1)
     if cat.Cb.shape[0] > 0:   # + c_d C_d x2, x2 = a1 u + a4 v + a5 a of the state at the start of the step
         c_d = hc[2]
         for k in range(n):

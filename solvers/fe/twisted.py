@@ -18,9 +18,13 @@ sums, other roundings: ``tests/solvers/test_banded.py``).
 
 Storage (``Twisted``): ``LT[j, k] = L_{j + k, j}`` of T (rows j + k >= m are S), ``LB[j, k]``
 the same of B in reversed numbering (row j is n - 1 - j; reversed rows m .. m + s - 1 are S
-rows m + s - 1 .. m), k = 1 .. w, the band padded to w (``width``) with exact zeros; ``dT``,
-``dB`` the pivots; ``Ls`` (s, s) unit lower and ``ds`` the Schur complement's factor. A
+rows m + s - 1 .. m), k = 1 .. w, the band padded to w (``width``) with exact zeros; ``rT``,
+``rB`` the reciprocal pivots 1 / d (a multiply in the backward sweeps: two divisions a row
+pair would bound them); ``Ls`` (s, s) unit lower and ``ds`` the Schur complement's factor. A
 matrix with n < 2p + 2 is all separator (m = 0): a dense LDL^T.
+
+The sweeps contract each multiply and subtract into one fused multiply-add (``fastmath``
+"contract" only: no reassociation, the order of the terms is the written one).
 """
 from __future__ import annotations
 
@@ -42,8 +46,8 @@ REGISTER_WIDTHS = (5, 8, 10)
 class Twisted(NamedTuple):
     LT: np.ndarray   # (m, w + 1): T's factor by columns, LT[j, k] = L_{j + k, j}
     LB: np.ndarray   # (m, w + 1): the same of B, reversed
-    dT: np.ndarray   # (m,)
-    dB: np.ndarray   # (m,)
+    rT: np.ndarray   # (m,): 1 / d of T's pivots
+    rB: np.ndarray   # (m,): the same of B
     Ls: np.ndarray   # (s, s): the separator's Schur complement, unit lower
     ds: np.ndarray   # (s,)
 
@@ -78,7 +82,7 @@ def twisted_factor(U: np.ndarray) -> Twisted:
             L[:, :q] = Lc[:m]
             d[:] = dc[:m]
     Ls, ds = _schur(U, LT, LB, dT, dB, s)
-    return Twisted(LT, LB, dT, dB, Ls, ds)
+    return Twisted(LT, LB, 1.0 / dT, 1.0 / dB, Ls, ds)
 
 
 @nb.njit(cache=True)
@@ -115,7 +119,7 @@ def _schur(U, LT, LB, dT, dB, s):
     return Ls, ds
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, fastmath={"contract"})
 def twisted_solve(f, b, x):
     """Solve A x = b on ``twisted_factor``'s factor ``f``; ``x`` may alias ``b``."""
     w = f.LT.shape[1] - 1
@@ -129,21 +133,20 @@ def twisted_solve(f, b, x):
         _sweeps_loops(f, b, x)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, fastmath={"contract"})
 def _first_rows(f, b, x, rows):
     """Forward rows j < ``rows`` of both chains, their terms read back from x."""
     LT, LB = f.LT, f.LB
     w = LT.shape[1] - 1
-    n = 2 * LT.shape[0] + f.ds.size
+    br, xr = b[::-1], x[::-1]        # B's rows in its own (reversed) numbering
     for j in range(rows):
-        jb = n - 1 - j
         u = b[j]
-        v = b[jb]
+        v = br[j]
         for k in range(min(j, w), 0, -1):
             u -= LT[j - k, k] * x[j - k]
-            v -= LB[j - k, k] * x[jb + k]
+            v -= LB[j - k, k] * xr[j - k]
         x[j] = u
-        x[jb] = v
+        xr[j] = v
 
 
 @nb.njit(cache=True)
@@ -173,25 +176,24 @@ def _separator(f, b, x):
         x[m + a] = v
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, fastmath={"contract"})
 def _sweeps_loops(f, b, x):
     """Any width: the two chains with their terms read back from x."""
-    LT, LB, dT, dB = f.LT, f.LB, f.dT, f.dB
+    LT, LB, rT, rB = f.LT, f.LB, f.rT, f.rB
     m, q = LT.shape
     w = q - 1
     s = f.ds.size
-    n = 2 * m + s
+    xr = x[::-1]
     _first_rows(f, b, x, m)
     _separator(f, b, x)
     for j in range(m - 1, -1, -1):
-        jb = n - 1 - j
-        u = x[j] / dT[j]
-        v = x[jb] / dB[j]
+        u = x[j] * rT[j]
+        v = xr[j] * rB[j]
         for k in range(min(w, m + s - 1 - j), 0, -1):
             u -= LT[j, k] * x[j + k]
-            v -= LB[j, k] * x[jb - k]
+            v -= LB[j, k] * xr[j + k]
         x[j] = u
-        x[jb] = v
+        xr[j] = v
 
 
 @nb.njit(cache=True)
@@ -206,11 +208,12 @@ def _sweeps(f, b, x, w):
     newest w values held in scalars (t1, r1 the newest), its terms taken oldest first, so a
     row waits on the previous one for one multiply and one subtract; the factor read flat at
     offsets the compiler knows."""
-    m = f.dT.size
+    m = f.rT.size
     s = f.ds.size
     n = 2 * m + s
     q = w + 1
-    LT, LB, dT, dB = f.LT.ravel(), f.LB.ravel(), f.dT, f.dB
+    LT, LB, rT, rB = f.LT.ravel(), f.LB.ravel(), f.rT, f.rB
+    br, xr = b[::-1], x[::-1]        # B's rows in its own (reversed) numbering
     _first_rows(f, b, x, min(m, w))
     full = m >= w             # the newest w rows of each chain, once there are w
     t1, t2, t3, t4, t5 = _at(x, w - 1, full), _at(x, w - 2, full), _at(x, w - 3, full), \
@@ -223,10 +226,9 @@ def _sweeps(f, b, x, w):
         _at(x, n - w + 8, full), _at(x, n - w + 9, full)
     for i in range(m - w):    # forward, row j = i + w; L[j - k, k] = flat[o + (w - k) q + k]
         j = i + w
-        jb = n - 1 - j
         o = i * q
         u = b[j]
-        v = b[jb]
+        v = br[j]
         if w >= 10:
             u -= LT[o + (w - 10) * q + 10] * t10
             v -= LB[o + (w - 10) * q + 10] * r10
@@ -257,7 +259,7 @@ def _sweeps(f, b, x, w):
         u -= LT[o + (w - 1) * q + 1] * t1
         v -= LB[o + (w - 1) * q + 1] * r1
         x[j] = u
-        x[jb] = v
+        xr[j] = v
         t10, t9, t8, t7, t6, t5, t4, t3, t2, t1 = t9, t8, t7, t6, t5, t4, t3, t2, t1, u
         r10, r9, r8, r7, r6, r5, r4, r3, r2, r1 = r9, r8, r7, r6, r5, r4, r3, r2, r1, v
     _separator(f, b, x)
@@ -273,10 +275,9 @@ def _sweeps(f, b, x, w):
     r6, r7, r8, r9, r10 = _at(x, c - 6, s >= 6), _at(x, c - 7, s >= 7), _at(x, c - 8, s >= 8), \
         _at(x, c - 9, s >= 9), _at(x, c - 10, s >= 10)
     for j in range(m - 1, -1, -1):    # backward; L[j, k] = flat[j q + k]
-        jb = n - 1 - j
         o = j * q
-        u = x[j] / dT[j]
-        v = x[jb] / dB[j]
+        u = x[j] * rT[j]
+        v = xr[j] * rB[j]
         if w >= 10:
             u -= LT[o + 10] * t10
             v -= LB[o + 10] * r10
@@ -307,6 +308,6 @@ def _sweeps(f, b, x, w):
         u -= LT[o + 1] * t1
         v -= LB[o + 1] * r1
         x[j] = u
-        x[jb] = v
+        xr[j] = v
         t10, t9, t8, t7, t6, t5, t4, t3, t2, t1 = t9, t8, t7, t6, t5, t4, t3, t2, t1, u
         r10, r9, r8, r7, r6, r5, r4, r3, r2, r1 = r9, r8, r7, r6, r5, r4, r3, r2, r1, v
