@@ -11,6 +11,8 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from . import banded, newmark, stitch_simplified, twisted
 from ..step import excitation, pantograph
@@ -38,7 +40,23 @@ class Prepared:
     Z: np.ndarray       # band of K_eff^-1 by rows, Z[i, k] = (i, i + k)
     Zr: np.ndarray      # the same by columns, Zr[j, d] = (j - d, j) (``newmark.integrate``)
     factorisation_s: float = 0.0   # wall time of K_eff, its LDL^T and the band of its inverse
-    band: int = 0                  # half-bandwidth of K_eff
+    band: int = 0                  # half-bandwidth of K_eff (in the time loop's order)
+    where: np.ndarray | None = None  # the time loop's row of each DOF (None: the DOF's own, ``narrower_order``)
+
+    def rows(self, dofs: np.ndarray) -> np.ndarray:
+        """The time loop's rows of ``dofs`` (-1, a fixed point, stays -1)."""
+        dofs = np.asarray(dofs, np.int64)
+        return dofs if self.where is None else np.where(dofs >= 0, self.where[np.maximum(dofs, 0)], -1)
+
+
+def narrower_order(A: sp.spmatrix) -> np.ndarray | None:
+    """A DOF order with a narrower band than the mesh's (reverse Cuthill-McKee), or None
+    where it is not narrower. The mesh numbers the nodes of all wires in order of x, which
+    is narrowest for two wires; where a stitch wire runs beside them the reverse
+    Cuthill-McKee order can be narrower (the Datong-Xi'an-like line at h 1 m: band 9 -> 8)."""
+    order = reverse_cuthill_mckee(sp.csr_matrix(A), symmetric_mode=True).astype(np.int64)
+    B = sp.csr_matrix(A)[order][:, order]
+    return order if banded.bandwidth(B) < banded.bandwidth(A) else None
 
 
 @lru_cache(maxsize=8)
@@ -60,6 +78,11 @@ def prepare(cat: CatenaryParams, element_length: float, dt: float,
     if dampers:   # + a1 C_d: the discrete dampers (none: K_eff as it always was, bit for bit)
         Cd = stitch_simplified.damping_matrix(m.n, dampers)
         Keff = Keff + a1 * Cd
+    M = m.M
+    order = narrower_order(Keff)
+    if order is not None:     # the time loop runs on the rows in this order
+        Keff, M = Keff[order][:, order], M[order][:, order]
+        Cd = Cd[order][:, order] if dampers else None
     p = banded.bandwidth(Keff)
     U = banded.to_band(Keff, p)
     Lf, df = banded.ldl_factor(U)
@@ -67,9 +90,11 @@ def prepare(cat: CatenaryParams, element_length: float, dt: float,
     Zr = np.zeros_like(Z)
     for d in range(1, Z.shape[1]):
         Zr[d:, d] = Z[:-d, d]
-    Mb = np.ascontiguousarray(banded.to_band(m.M, p).T)
+    Mb = np.ascontiguousarray(banded.to_band(M, p).T)
     Cb = np.ascontiguousarray(banded.to_band(Cd, p).T) if dampers else np.zeros((0, m.n))
-    return Prepared(m, st, Mb, banded.nonzero_diagonals(Mb), Cb, Lf, df, twisted.twisted_factor(U), Z, Zr, time.perf_counter() - t, p)
+    where = None if order is None else np.argsort(order)
+    return Prepared(m, st, Mb, banded.nonzero_diagonals(Mb), Cb, Lf, df, twisted.twisted_factor(U), Z, Zr,
+                    time.perf_counter() - t, p, where)
 
 
 def simulate(cat: CatenaryParams, pantos: list[PantographParams], contact: ContactParams,
@@ -100,9 +125,10 @@ def simulate(cat: CatenaryParams, pantos: list[PantographParams], contact: Conta
     t_loop = time.perf_counter()
     force, height, stages, sup, slack_steps, iters, unconverged = newmark.integrate(
         newmark.Catenary(prep.Mb, prep.Mk, prep.Cb, prep.Kf, prep.Z, prep.Zr, alpha_r, beta_r),
-        newmark.ContactWire(m.cw_x, np.stack([m.cw_w, m.cw_t], 1).astype(np.int64), st.cw_w, st.cw_t),
-        newmark.DropperTable(m.dropper_cw, m.dropper_top, m.dropper_k, beta_r * m.dropper_k, st.dropper_force, ratio),
-        m.support_cw, pa, Line(x_start, run.speed, cat.length, irr), contact_law(contact),
+        newmark.ContactWire(m.cw_x, np.stack([prep.rows(m.cw_w), prep.rows(m.cw_t)], 1), st.cw_w, st.cw_t),
+        newmark.DropperTable(prep.rows(m.dropper_cw), prep.rows(m.dropper_top), m.dropper_k, beta_r * m.dropper_k,
+                             st.dropper_force, ratio),
+        prep.rows(m.support_cw), pa, Line(x_start, run.speed, cat.length, irr), contact_law(contact),
         Stepping(dt, nsteps, run.newmark_beta, run.newmark_gamma, int(max_iterations)))
     t_post = time.perf_counter()
     # per-phase wall time of this call [s]: set-up phases are 0 where the cached

@@ -199,3 +199,28 @@ def test_a_contact_the_law_clips_stays_open():
     slow = contact.contact_pushes(HC, 2.99e-3, prev, dt, D)     # 1 cm/s: the law pushes
     assert slow and contact.contact_check(HC, False, 0.0, 2.99e-3, 1e-3, slow) == (True, 2.99e-3, True)
     assert contact.contact_pushes(PEN, gap, prev, dt, D) and not contact.contact_pushes(PEN, -1e-9, prev, dt, D)
+
+
+def test_a_narrower_dof_order_gives_the_same_run(monkeypatch):
+    """Where the reverse Cuthill-McKee order narrows K_eff's band (a stitched line, h 1 m: 9 ->
+    8), the time loop runs on the rows in that order (``fe.narrower_order``); the run (with
+    slack droppers, so the dropper DOFs' rows are exercised) is the mesh order's to round-off,
+    the numerics fingerprint's tolerance (``numerics_fingerprint.RTOL``, relative to the force)."""
+    from numerics_fingerprint import RTOL
+    from workbench.config import build_case, convert
+    from workbench.engine import solvers
+
+    case = build_case("datong-xian-like", "dsa380", 300,
+                      overrides={"solver.element_length": 1.0, "catenary.spans.count": 6})
+    args = (convert.catenary_params(case.catenary), *solvers.solver_inputs(case))
+    fe.prepare.cache_clear()
+    narrow = fe.simulate(*args)
+    monkeypatch.setattr(fe, "narrower_order", lambda A: None)
+    fe.prepare.cache_clear()
+    mesh = fe.simulate(*args)
+    fe.prepare.cache_clear()
+    assert (narrow.info["band"], mesh.info["band"]) == (8, 9) and narrow.info["slack_steps"] > 0
+    scale = np.abs(mesh.force).max()
+    assert np.abs(narrow.force - mesh.force).max() <= RTOL * scale
+    for a, b in ((narrow.height, mesh.height), (narrow.support_uplift, mesh.support_uplift)):
+        assert np.nanmax(np.abs(a - b)) <= RTOL * np.nanmax(np.abs(b))
