@@ -104,10 +104,10 @@ def fe_phase_rows(repeat: int = 5) -> list[dict]:
 
 
 def band_rows(repeat: int = 3) -> list[dict]:
-    """FE cost per DOF and step of a band-9 mesh (the Datong-Xi'an-like line at h 1 m, the
-    substitution padded to ``banded.PADDED_WIDE``) against a band-5 one (EN 50318:2002 at h
-    0.5 m, padded to ``banded.PADDED``), both at 300 km/h with the catenary's set-up cached
-    (the time loop and the result), CPU time, medians of interleaved repeats."""
+    """FE cost per DOF and step of a band-9 mesh (the Datong-Xi'an-like line at h 1 m; the
+    time loop runs it in the reverse Cuthill-McKee order, band 8, ``fe.narrower_order``)
+    against a band-5 one (EN 50318:2002 at h 0.5 m), both at 300 km/h with the catenary's
+    set-up cached (the time loop and the result), CPU time, medians of interleaved repeats."""
     from solvers import fe
     from workbench.engine import solvers
     from workbench.config import convert
