@@ -32,7 +32,7 @@ class Prepared:
     model: FEAssembly
     static: StaticState
     Mb: np.ndarray      # M by diagonals: Mb[k, i] = M[i, i + k]
-    Mk: np.ndarray      # the off-diagonals of Mb that are not all zero (``banded.nonzero_diagonals``)
+    Mk: banded.Diagonals  # which off-diagonals of Mb its product takes, and how (``banded.diagonals``)
     Cb: np.ndarray      # discrete dampers C_d by diagonals ((0, n): none, Rayleigh damping only)
     Lf: np.ndarray      # L of K_eff = L D L^T (``banded.ldl_factor``), from which Z is computed
     df: np.ndarray
@@ -93,7 +93,7 @@ def prepare(cat: CatenaryParams, element_length: float, dt: float,
     Mb = np.ascontiguousarray(banded.to_band(M, p).T)
     Cb = np.ascontiguousarray(banded.to_band(Cd, p).T) if dampers else np.zeros((0, m.n))
     where = None if order is None else np.argsort(order)
-    return Prepared(m, st, Mb, banded.nonzero_diagonals(Mb), Cb, Lf, df, twisted.twisted_factor(U), Z, Zr,
+    return Prepared(m, st, Mb, banded.diagonals(Mb), Cb, Lf, df, twisted.twisted_factor(U), Z, Zr,
                     time.perf_counter() - t, p, where)
 
 

@@ -8,6 +8,8 @@ All kernels are serial numba with ``cache=True``.
 """
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba as nb
 import numpy as np
 import scipy.sparse as sp
@@ -243,23 +245,56 @@ def local_inverse(L: np.ndarray, d: np.ndarray, tol: float = 1e-13, w_max: int =
         W *= 2
 
 
-def nonzero_diagonals(D: np.ndarray) -> np.ndarray:
-    """The off-diagonals k >= 1 of a band matrix by diagonals (``D[k, i] = A[i, i + k]``)
-    with an entry that is not zero: the ones ``dia_matvec`` takes."""
-    return np.array([k for k in range(1, D.shape[0]) if D[k].any()], dtype=np.int64)
+class Diagonals(NamedTuple):
+    """Which off-diagonals of a band matrix by diagonals ``dia_matvec`` takes, and how:
+    ``ks`` the nonzero ones (ascending); a sparse one (few nonzero entries) by its entries
+    ``rows[ptr[c]:ptr[c + 1]]`` (i of each nonzero D[k, i]), a dense one (ptr[c] == ptr[c + 1])
+    by whole rows."""
+
+    ks: np.ndarray
+    ptr: np.ndarray
+    rows: np.ndarray
+
+
+SPARSE_DIAGONAL = 1 / 8   # a diagonal with fewer nonzero entries than this share of n is taken entry by entry
+
+
+def diagonals(D: np.ndarray) -> Diagonals:
+    """The ``Diagonals`` of ``D`` (``D[k, i] = A[i, i + k]``): zero ones left out."""
+    ks, ptr, rows = [], [0], []
+    for k in range(1, D.shape[0]):
+        nz = np.flatnonzero(D[k])
+        if nz.size == 0:
+            continue
+        ks.append(k)
+        if nz.size < SPARSE_DIAGONAL * D.shape[1]:
+            rows.extend(nz)
+        ptr.append(len(rows))
+    return Diagonals(np.array(ks, np.int64), np.array(ptr, np.int64), np.array(rows, np.int64))
 
 
 @nb.njit(cache=True)
-def dia_matvec(D, ks, x, y):
+def dia_matvec(D, dg, x, y):
     """y = A x for a symmetric band matrix stored by diagonals, D[k, i] = A[i, i + k], taking
-    the off-diagonals ``ks`` (ascending; ``nonzero_diagonals``: a zero one adds exact zeros).
-    Row i gets its terms in the order diagonal, then for each k the one of A[i, i + k], then
-    that of A[i, i - k]; the two of each k are added in one contiguous loop over the rows that
-    have both (one pass over y for each k, not two), so the loops vectorise."""
+    the off-diagonals of ``dg`` (``diagonals``: a zero entry adds an exact zero, so the ones
+    left out change nothing). Row i gets its terms in the order diagonal, then for each k the
+    one of A[i, i + k], then that of A[i, i - k]; on a dense diagonal the two are added in one
+    contiguous loop over the rows that have both (one pass over y for each k, not two), so the
+    loops vectorise."""
     q, n = D.shape
+    ks, ptr, rows = dg
     for i in range(n):
         y[i] = D[0, i] * x[i]
-    for k in ks:
+    for c in range(ks.size):
+        k = ks[c]
+        if ptr[c + 1] > ptr[c]:                  # sparse: the terms A[i, i + k] of every row first
+            for e in range(ptr[c], ptr[c + 1]):
+                i = rows[e]
+                y[i] += D[k, i] * x[i + k]
+            for e in range(ptr[c], ptr[c + 1]):
+                i = rows[e]
+                y[i + k] += D[k, i] * x[i]
+            continue
         for i in range(min(k, n - k)):          # rows above the lower band: A[i, i + k] only
             y[i] += D[k, i] * x[i + k]
         if n > 2 * k:

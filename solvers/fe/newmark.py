@@ -23,7 +23,7 @@ import numba as nb
 import numpy as np
 
 from ..step.active_set import Blocks, Contacts, Droppers, Scratch, contact_force, settle
-from .banded import dia_matvec, dia_matvec_add
+from .banded import Diagonals, dia_matvec, dia_matvec_add
 from .twisted import Twisted, twisted_solve
 from ..step.contact import contact_advance, contact_element, static_penetration
 from ..step.pantograph import PantographState, contact_point, pantograph_correct, pantograph_predict
@@ -31,14 +31,14 @@ from ..step.timestep import newmark_constants
 
 
 class Catenary(NamedTuple):
-    """The catenary's assembled Newmark parts: M by diagonals (``Mb``, its nonzero
-    off-diagonals ``Mk``; K enters through K_eff only, ``history_coefficients``), the discrete dampers C_d by diagonals (``Cb``; (0, n):
+    """The catenary's assembled Newmark parts: M by diagonals (``Mb``, which of its
+    off-diagonals the product takes ``Mk``; K enters through K_eff only, ``history_coefficients``), the discrete dampers C_d by diagonals (``Cb``; (0, n):
     none), the two-chain factor of K_eff (``Kf``, ``twisted.twisted_factor``), the band of
     K_eff^-1 by rows ``Z`` and by columns ``Zr``, and the Rayleigh coefficients ``alpha``,
     ``beta_r`` (C = alpha M + beta_r K + C_d)."""
 
     Mb: np.ndarray
-    Mk: np.ndarray
+    Mk: Diagonals
     Cb: np.ndarray
     Kf: Twisted
     Z: np.ndarray

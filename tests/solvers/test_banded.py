@@ -200,3 +200,29 @@ def test_twisted_solve_on_a_real_effective_stiffness():
         twisted.twisted_solve(prep.Kf, b, x)
         banded.ldl_solve(banded.pad(prep.Lf), prep.df, b, y)
         assert np.abs(x - y).max() <= roundoff_bound(A, prep.band) * np.abs(y).max()
+
+
+def test_dia_matvec_is_the_two_pass_product_bit_for_bit():
+    """``dia_matvec`` (zero diagonals left out, a sparse one entry by entry, a dense one in one
+    pass for both triangles) gives the two-pass order's result (diagonal, then for each k all
+    A[i, i + k] terms, then all A[i, i - k]) bit for bit, for small n (rows near both ends)
+    and large."""
+    rng = np.random.default_rng(3)
+    for n in (1, 2, 3, 5, 8, 13, 200):
+        p = 6
+        D = rng.normal(size=(p + 1, n))
+        D[1] = 0.0                                  # a zero diagonal
+        D[3, rng.random(n) < 0.97] = 0.0            # a sparse one
+        for k in range(1, p + 1):
+            D[k, max(n - k, 0):] = 0.0              # beyond the matrix
+        dg = banded.diagonals(D)
+        assert 1 not in dg.ks and (n < 200 or (np.diff(dg.ptr) > 0).any())   # n 200: k = 3 sparse
+        x = rng.normal(size=n)
+        y = np.zeros(n)
+        banded.dia_matvec(D, dg, x, y)
+        ref = D[0] * x
+        for k in range(1, p + 1):
+            if n > k:
+                ref[:n - k] += D[k, :n - k] * x[k:]
+                ref[k:] += D[k, :n - k] * x[:n - k]
+        assert np.array_equal(y, ref), n
