@@ -224,3 +224,26 @@ def test_a_narrower_dof_order_gives_the_same_run(monkeypatch):
     assert np.abs(narrow.force - mesh.force).max() <= RTOL * scale
     for a, b in ((narrow.height, mesh.height), (narrow.support_uplift, mesh.support_uplift)):
         assert np.nanmax(np.abs(a - b)) <= RTOL * np.nanmax(np.abs(b))
+
+
+def test_the_dof_order_carries_the_discrete_dampers(monkeypatch):
+    """The order's permutation applied to every matrix the loop uses, the discrete dampers' C_d
+    too: seed 000's simplified stitch with dampers, the run in the reverse Cuthill-McKee order
+    forced (it is not narrower there) against the mesh order, to the numerics fingerprint's
+    round-off tolerance (``numerics_fingerprint.RTOL``, relative to the force)."""
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+    from numerics_fingerprint import RTOL
+    from cases import STITCHED
+    from solvers.params import StitchSimplificationParams
+
+    stitch = StitchSimplificationParams(13.0, 7e5, 2000.0)
+    fe.prepare.cache_clear()
+    mesh = fe.simulate(STITCHED, [PANTO2], ContactParams(), small_run(), stitch=stitch)
+    monkeypatch.setattr(fe, "narrower_order", lambda A: reverse_cuthill_mckee(sp.csr_matrix(A), True))
+    fe.prepare.cache_clear()
+    forced = fe.simulate(STITCHED, [PANTO2], ContactParams(), small_run(), stitch=stitch)
+    fe.prepare.cache_clear()
+    assert np.abs(forced.force - mesh.force).max() <= RTOL * np.abs(mesh.force).max()
+    assert not np.array_equal(forced.force, mesh.force)      # the order did change the sums
