@@ -35,9 +35,6 @@ import numpy as np
 
 from .banded import ldl_factor
 
-REGISTER_WIDTHS = (4, 6, 8, 10)  # padded widths the register sweeps take; wider bands the loop ones
-
-
 # the widths with a register copy of the sweeps (each copy costs ~3 s of first-run compile);
 # a band is padded to the next of them, one wider than the last takes the loop copy
 REGISTER_WIDTHS = (5, 8, 10)
@@ -121,7 +118,8 @@ def _schur(U, LT, LB, dT, dB, s):
 
 @nb.njit(cache=True, fastmath={"contract"})
 def twisted_solve(f, b, x):
-    """Solve A x = b on ``twisted_factor``'s factor ``f``; ``x`` may alias ``b``."""
+    """Solve A x = b on ``twisted_factor``'s factor ``f``; ``x`` may alias ``b``. One register
+    copy of the sweeps for each of ``REGISTER_WIDTHS``, the loop copy for any other width."""
     w = f.LT.shape[1] - 1
     if w == 5:
         _sweeps(f, b, x, 5)
