@@ -8,6 +8,8 @@ All kernels are serial numba with ``cache=True``.
 """
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba as nb
 import numpy as np
 import scipy.sparse as sp
@@ -243,18 +245,69 @@ def local_inverse(L: np.ndarray, d: np.ndarray, tol: float = 1e-13, w_max: int =
         W *= 2
 
 
+class Diagonals(NamedTuple):
+    """Which off-diagonals of a band matrix by diagonals ``dia_matvec`` takes, and how:
+    ``ks`` the nonzero ones (ascending); a sparse one (few nonzero entries) by its entries
+    ``rows[ptr[c]:ptr[c + 1]]`` (i of each nonzero D[k, i]), a dense one (ptr[c] == ptr[c + 1])
+    by whole rows."""
+
+    ks: np.ndarray
+    ptr: np.ndarray
+    rows: np.ndarray
+
+
+SPARSE_DIAGONAL = 1 / 8   # a diagonal with fewer nonzero entries than this share of n is taken entry by entry
+
+
+def diagonals(D: np.ndarray) -> Diagonals:
+    """The ``Diagonals`` of ``D`` (``D[k, i] = A[i, i + k]``): zero ones left out."""
+    ks, ptr, rows = [], [0], []
+    for k in range(1, D.shape[0]):
+        nz = np.flatnonzero(D[k])
+        if nz.size == 0:
+            continue
+        ks.append(k)
+        if nz.size < SPARSE_DIAGONAL * D.shape[1]:
+            rows.extend(nz)
+        ptr.append(len(rows))
+    return Diagonals(np.array(ks, np.int64), np.array(ptr, np.int64), np.array(rows, np.int64))
+
+
 @nb.njit(cache=True)
-def dia_matvec2(D1, x1, D2, x2, y):
-    """y = A1 x1 + A2 x2 for symmetric band matrices stored by diagonals, D[k, i] = A[i, i + k].
-    Diagonal-wise loops are long and contiguous, so they vectorise."""
-    q, n = D1.shape
+def dia_matvec(D, dg, x, y):
+    """y = A x for a symmetric band matrix stored by diagonals, D[k, i] = A[i, i + k], taking
+    the off-diagonals of ``dg`` (``diagonals``: a zero entry adds an exact zero, so the ones
+    left out change nothing). Row i gets its terms in the order diagonal, then for each k the
+    one of A[i, i + k], then that of A[i, i - k]; on a dense diagonal the two are added in one
+    contiguous loop over the rows that have both (one pass over y for each k, not two), so the
+    loops vectorise."""
+    q, n = D.shape
+    ks, ptr, rows = dg
     for i in range(n):
-        y[i] = D1[0, i] * x1[i] + D2[0, i] * x2[i]
-    for k in range(1, q):
-        for i in range(n - k):
-            y[i] += D1[k, i] * x1[i + k] + D2[k, i] * x2[i + k]
-        for i in range(n - k):
-            y[i + k] += D1[k, i] * x1[i] + D2[k, i] * x2[i]
+        y[i] = D[0, i] * x[i]
+    for c in range(ks.size):
+        k = ks[c]
+        if ptr[c + 1] > ptr[c]:                  # sparse: the terms A[i, i + k] of every row first
+            for e in range(ptr[c], ptr[c + 1]):
+                i = rows[e]
+                y[i] += D[k, i] * x[i + k]
+            for e in range(ptr[c], ptr[c + 1]):
+                i = rows[e]
+                y[i + k] += D[k, i] * x[i]
+            continue
+        for i in range(min(k, n - k)):          # rows above the lower band: A[i, i + k] only
+            y[i] += D[k, i] * x[i + k]
+        if n > 2 * k:
+            _add_pair(y[k:n - k], D[k, k:n - k], x[2 * k:], D[k, :n - 2 * k], x[:n - 2 * k])
+        for i in range(max(n - k, k), n):        # rows below the upper band: A[i, i - k] only
+            y[i] += D[k, i - k] * x[i - k]
+
+
+@nb.njit(cache=True)
+def _add_pair(y, du, xu, dl, xl):
+    """y += du xu, then + dl xl, entry by entry (views starting at 0, so the loop vectorises)."""
+    for t in range(y.size):
+        y[t] = (y[t] + du[t] * xu[t]) + dl[t] * xl[t]
 
 
 @nb.njit(cache=True)
