@@ -4,7 +4,7 @@ one measured, on three models of different size and band.
 
 Per model: one cold FE run (assembly, statics, factorisation) and a warm one, one cold modal
 run (mode cache off: the analysis is computed) and a batch of 4 on the prepared basis. The
-constants are each run's time over its size (DOFs x band x steps, DOFs x modes, modes x steps);
+constants are each run's time over its size (DOFs x sweep width x steps, DOFs x modes, modes x steps);
 the measured break-even is analysis / (FE run - batched modal run), the predicted one
 ``Estimate.break_even`` from the constants in the module. Then whole studies, cold, with each
 solver kind (``study_rows``). ``run()`` gives the rows of ``python -m bench``.
@@ -25,7 +25,7 @@ MODELS = [   # (catenary, pantograph, speed [km/h], element length [m], pantogra
 def measure(cat: str, pan: str, speed: float, h: float, count: int, spans) -> dict:
     import workbench as wb
     from solvers import fe, modal
-    from solvers.fe import statics
+    from solvers.fe import statics, twisted
     from workbench.engine import solvers
     from workbench.engine.plan import estimate
 
@@ -57,7 +57,7 @@ def measure(cat: str, pan: str, speed: float, h: float, count: int, spans) -> di
             "dofs": dofs, "band": band, "modes": modes, "modes_estimated": est.modes, "steps": steps,
             "fe_cold_s": fe_cold, "fe_run_s": fe_warm, "modal_cold_s": modal_cold, "modal_analysis_s": analysis,
             "modal_batched_run_s": batched,
-            "fe_ns_per_dof_band_step": 1e9 * fe_warm / (dofs * band * steps),
+            "fe_ns_per_dof_band_step": 1e9 * fe_warm / (dofs * twisted.width(band) * steps),
             "analysis_ns_per_dof_mode": 1e9 * analysis / (dofs * modes),
             "modal_ns_per_mode_step": 1e9 * batched / (modes * steps),
             "break_even_measured": analysis / max(fe_warm - batched, 1e-9),

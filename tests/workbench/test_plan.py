@@ -64,6 +64,23 @@ def test_estimate_scales_with_runs_and_has_a_finite_break_even():
     assert estimate(case, [7200] * 100).modal_s < estimate(case, [7200] * 100).fe_s
 
 
+def test_the_plan_counts_the_band_the_fe_time_loop_runs_on():
+    """The FE cost is counted on the band of the DOF order the time loop runs in
+    (``fe.narrower_order``): the Datong-Xi'an-like line at h 1 m is band 9 in the mesh's order
+    and 8 in the time loop's, so its sweeps take the 8-wide copy (``twisted.width``)."""
+    from solvers import fe
+    from solvers.fe import banded, twisted
+    from workbench.config import convert
+
+    for cat, pan, h in (("en50318-2002", "en50318-2002", 0.5), ("datong-xian-like", "dsa380", 1.0)):
+        case = build_case(cat, pan, 300.0, overrides={"solver.element_length": h})
+        prep = fe.prepare(convert.catenary_params(case.catenary), h, case.solver.time_step)
+        e = estimate(case, [1000])
+        assert e.band == prep.band and e.dofs == prep.model.n
+        assert twisted.width(e.band) in twisted.REGISTER_WIDTHS
+    assert banded.bandwidth(prep.model.K) == 9 and prep.band == 8     # the Datong line at h 1 m
+
+
 def case_dofs(case) -> int:
     from solvers.fe import assembly as catenary_fe
     from workbench.config import convert

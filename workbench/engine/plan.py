@@ -14,11 +14,11 @@ runs, groups them by catenary, and runs everything on the modal solver when
 FE otherwise; a rigid catenary anywhere in the study makes it modal (FE does not model the
 conductor rail). The costs are estimated from the model before anything runs (``estimate``):
 
-- an FE run, ``FE_S_PER_DOF_BAND_STEP x DOFs x band x steps``: each step is two band products
-  and a band substitution of K_eff (``solvers.fe.newmark``), the substitution on the factor padded
-  to ``banded.PADDED`` bands where the band fits (so it counts as 8), or to
-  ``banded.PADDED_WIDE`` for a band of 9 or 10 (counts as 10), on the general, slower one
-  where it does not (``FE_S_PER_DOF_BAND_STEP_GENERAL``);
+- an FE run, ``FE_S_PER_DOF_BAND_STEP x DOFs x width x steps``: each step is the mass matrix's
+  band product and the two-chain substitution of K_eff (``solvers.fe.newmark``,
+  ``solvers.fe.twisted``), on the band of the time loop's DOF order (``fe.narrower_order``), its
+  sweeps padded to the next of ``twisted.REGISTER_WIDTHS`` (5, 8, 10: the width counted), the
+  slower loop copy beyond (``FE_S_PER_DOF_BAND_STEP_GENERAL`` x the band);
 - the modal analysis, ``ANALYSIS_S_PER_DOF_MODE x DOFs x modes``: sliced shift-invert Lanczos,
   ~20 modes a slice, each slice a few band factorisations and ~50 band solves
   (``solvers.modal.eigen``), then the residual flexibility;
@@ -101,10 +101,10 @@ class Estimate:
 
     @property
     def fe_s(self) -> float:
-        from solvers.fe.banded import PADDED, PADDED_WIDE
+        from solvers.fe import twisted
 
-        padded = PADDED if self.band <= PADDED else PADDED_WIDE if self.band <= PADDED_WIDE else 0
-        per = (FE_S_PER_DOF_BAND_STEP * padded if padded
+        w = twisted.width(self.band)
+        per = (FE_S_PER_DOF_BAND_STEP * w if w in twisted.REGISTER_WIDTHS
                else FE_S_PER_DOF_BAND_STEP_GENERAL * self.band)
         return per * self.dofs * sum(self.steps)
 
@@ -172,14 +172,19 @@ _MESHES: dict = {}
 
 
 def _mesh(cat, h: float) -> tuple[int, int, int]:
-    """(DOFs, band, droppers) of the catenary's FE mesh, assembled once per geometry."""
+    """(DOFs, band, droppers) of the catenary's FE mesh, assembled once per geometry; the band
+    of the DOF order the FE time loop runs on (``fe.narrower_order``)."""
+    from solvers import fe
     from solvers.fe import banded, assembly as catenary_fe
 
     key = (cat.n_spans, cat.span_length, cat.dropper_positions, cat.messenger_support_stiffness is None,
            None if cat.stitch is None else cat.stitch.length, h)
     if key not in _MESHES:
         m = catenary_fe.assemble(cat, h)
-        _MESHES[key] = (int(m.n), max(banded.bandwidth(m.K), 1), int(m.dropper_cw.size))
+        A = (m.K + m.M).tocsr()            # K_eff's pattern
+        order = fe.narrower_order(A)
+        band = banded.bandwidth(A if order is None else A[order][:, order])
+        _MESHES[key] = (int(m.n), max(band, 1), int(m.dropper_cw.size))
     return _MESHES[key]
 
 
