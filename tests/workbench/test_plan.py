@@ -88,10 +88,14 @@ def case_dofs(case) -> int:
     return catenary_fe.assemble(convert.catenary_params(case.catenary), case.solver.element_length).n
 
 
-def test_pantograph_study_goes_modal_catenary_study_goes_fe(tmp_path):
-    """All runs on one catenary: the analysis pays. One catenary per design and a single speed:
-    it cannot (the break-even is several runs)."""
-    panto = {**SMALL, "kind": "oat", "speeds_kmh": [200, 250, 300],
+def test_pantograph_study_goes_modal_catenary_study_goes_fe(tmp_path, monkeypatch):
+    """All runs on one catenary: the analysis pays (63 runs on the EN 50318:2002 line, whose
+    break-even is ~26, docs/PERFORMANCE.md §5.8). One catenary per design and a single speed: it
+    cannot (the break-even is several runs). The mode cache is empty, so the plan costs every
+    analysis (a cached basis costs none: ``test_a_basis_in_the_mode_cache_costs_no_analysis``)."""
+    monkeypatch.setenv("WORKBENCH_MODE_CACHE", str(tmp_path / "modes"))
+    panto = {**SMALL, "model": {"catenary": "en50318-2002", "pantograph": "en50318-2002"}, "solver": {},
+             "kind": "oat", "speeds_kmh": [200, 250, 300],
              "parameters": [{"path": p} for p in ("pantograph.head.mass", "pantograph.head.stiffness",
                                                    "pantograph.head.damping", "pantograph.lower_frame.mass",
                                                    "pantograph.lower_frame.stiffness")],
