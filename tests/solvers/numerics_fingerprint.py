@@ -52,15 +52,25 @@ CASES = {
 
 
 def compute() -> dict[str, list[dict]]:
-    """Per case: the numeric statistics of each pantograph (what the run store keeps)."""
-    os.environ["WORKBENCH_MODE_CACHE"] = ""     # compute the modes, never load another version's
+    """Per case: the numeric statistics of each pantograph (what the run store keeps). The
+    modes are computed, never loaded from another version's mode cache: the cache is off while
+    it runs, and set back after (a test process goes on with the mode cache it had)."""
     from workbench.engine import solvers
     from workbench.config import build_case
 
-    out = {}
-    for name, (cat, pan, speed, over) in CASES.items():
-        res = solvers.run_case(build_case(cat, pan, speed, overrides=over))
-        out[name] = [{k: v for k, v in sorted(p.items()) if isinstance(v, (int, float))} for p in res["pantographs"]]
+    before = os.environ.get("WORKBENCH_MODE_CACHE")
+    os.environ["WORKBENCH_MODE_CACHE"] = ""
+    try:
+        out = {}
+        for name, (cat, pan, speed, over) in CASES.items():
+            res = solvers.run_case(build_case(cat, pan, speed, overrides=over))
+            out[name] = [{k: v for k, v in sorted(p.items()) if isinstance(v, (int, float))}
+                         for p in res["pantographs"]]
+    finally:
+        if before is None:
+            del os.environ["WORKBENCH_MODE_CACHE"]
+        else:
+            os.environ["WORKBENCH_MODE_CACHE"] = before
     return out
 
 

@@ -152,12 +152,15 @@ def test_named_solver_is_kept_and_auto_shares_its_runs(tmp_path):
     assert isinstance(tab, Table) and len(tab.rows) == 1
 
 
-def test_iterative_kind_counts_the_budget_or_the_design(tmp_path):
-    """An optimisation over pantograph parameters runs its whole budget on one catenary; over a
-    catenary parameter, each design is its own catenary with its speeds' runs (one group that
-    stands for all the GA's designs)."""
+def test_iterative_kind_counts_the_budget_or_the_design(tmp_path, monkeypatch):
+    """An optimisation over pantograph parameters runs its whole budget on one catenary (82 runs
+    on the EN 50318:2002 line: the analysis pays, with an empty mode cache); over a catenary
+    parameter, each design is its own catenary with its speeds' runs (one group that stands for
+    all the GA's designs)."""
+    monkeypatch.setenv("WORKBENCH_MODE_CACHE", str(tmp_path / "modes"))
     ga = {"ga": {"population": 10, "generations": 4}, "descent": {"enabled": False}}
-    panto = {**SMALL, "kind": "optimise", "speeds_kmh": [250, 300],
+    panto = {**SMALL, "model": {"catenary": "en50318-2002", "pantograph": "en50318-2002"}, "solver": {},
+             "kind": "optimise", "speeds_kmh": [250, 300],
              "parameters": [{"path": "pantograph.head.mass", "bounds": [5, 10]}], "options": ga}
     ctx = prepare(write_study(tmp_path, panto, "p"), store=tmp_path / "store", progress=False)
     assert ctx.point_case(ctx_point(ctx, {"pantograph.head.mass": 6.0}))["solver"]["kind"] == "modal"
