@@ -237,6 +237,22 @@ def test_the_slack_screen_bound_is_a_lower_bound_of_the_exact_force():
     assert np.all(f1 > 0.0)
 
 
+def test_the_screen_copy_never_overflows_its_16_bit_integers():
+    """A row whose largest entry sits at (or a rounding away from) 32767 times a power of two
+    keeps every integer in range: the copy plus its remainder is the row, to the remainder's norm."""
+    m = modal.SCREEN_FLOAT_MODES + 50
+    for top in (32767.0 * 2.0 ** -7, np.nextafter(32767.0 * 2.0 ** -7, 1.0), 32767.5 * 2.0 ** -7, 1.0, 3e-300):
+        U = np.zeros((2, m))
+        U[0, -1] = top
+        U[1, -1] = -top
+        U[:, modal.SCREEN_FLOAT_MODES] = top / 3.0
+        Ulo, Uhi, scale, norm, err = modal.screen_rows(U)
+        assert np.all(np.abs(Uhi.astype(int)) <= 32767)
+        assert np.sign(Uhi[0, -1]) == 1 and np.sign(Uhi[1, -1]) == -1
+        rebuilt = scale[:, None] * np.concatenate([Ulo.astype(float), Uhi], axis=1)
+        assert np.all(np.linalg.norm(U - rebuilt, axis=1) <= err.sum(axis=1) + 1e-300)
+
+
 def test_single_precision_slack_screen_keeps_the_exact_decisions():
     """The single-precision screen of the predicted dropper forces only skips droppers whose side of
     zero its rigorous rounding bound settles; the others are recomputed in double precision,
