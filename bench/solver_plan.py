@@ -34,6 +34,9 @@ def measure(cat: str, pan: str, speed: float, h: float, count: int, spans) -> di
         over["analysis.spans"] = spans
     cf = wb.simulation_case(cat, pan, speed, pantographs=count, spacing=200, solver="fe", overrides=over)
     cm = wb.simulation_case(cat, pan, speed, pantographs=count, spacing=200, solver="modal", overrides=over)
+    # every analysis computed, none loaded: a basis from the mode cache carries the time of the
+    # analysis that once made it, not this machine's now
+    os.environ["WORKBENCH_MODE_CACHE"] = ""
     fe.prepare.cache_clear()
     statics.built.cache_clear()
     t = time.perf_counter()
