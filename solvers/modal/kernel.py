@@ -277,27 +277,30 @@ def _row(Ulo, Uhi, j, g):
     return s
 
 
+@nb.njit(cache=True, fastmath=FAST, inline="always")
+def _sums4(u0, u1, u2, u3, g, acc):
+    """One part of a ``_screen_one`` pass: the 4 sums ``acc`` plus g . u_r over the part's
+    modes (rows ``u`` float32 or 16-bit, converted in registers), four rows a pass over g."""
+    s0, s1, s2, s3 = acc
+    for k in range(g.size):
+        x = g[k]
+        s0 += np.float32(u0[k]) * x
+        s1 += np.float32(u1[k]) * x
+        s2 += np.float32(u2[k]) * x
+        s3 += np.float32(u3[k]) * x
+    return (s0, s1, s2, s3)
+
+
 @nb.njit(cache=True, fastmath=FAST)
 def _screen_one(Ulo, Uhi, g, f):
     """f[j] = g . U[j] in single precision for one variant, four rows a pass over g."""
     nd, L = Ulo.shape
     nd4 = nd - nd % 4
-    gh = g[L:]
+    z = np.float32(0.0)
     for j in range(0, nd4, 4):
-        s0 = s1 = s2 = s3 = np.float32(0.0)
-        for k in range(L):
-            x = g[k]
-            s0 += Ulo[j, k] * x
-            s1 += Ulo[j + 1, k] * x
-            s2 += Ulo[j + 2, k] * x
-            s3 += Ulo[j + 3, k] * x
-        for k in range(Uhi.shape[1]):
-            x = gh[k]
-            s0 += np.float32(Uhi[j, k]) * x
-            s1 += np.float32(Uhi[j + 1, k]) * x
-            s2 += np.float32(Uhi[j + 2, k]) * x
-            s3 += np.float32(Uhi[j + 3, k]) * x
-        f[j], f[j + 1], f[j + 2], f[j + 3] = s0, s1, s2, s3
+        acc = _sums4(Ulo[j], Ulo[j + 1], Ulo[j + 2], Ulo[j + 3], g[:L], (z, z, z, z))
+        acc = _sums4(Uhi[j], Uhi[j + 1], Uhi[j + 2], Uhi[j + 3], g[L:], acc)
+        f[j], f[j + 1], f[j + 2], f[j + 3] = acc
     for j in range(nd4, nd):
         f[j] = _row(Ulo, Uhi, j, g)
 
